@@ -1,0 +1,42 @@
+//! `demcal`: one binary for every part of the calibration loop.
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+mod cmd;
+mod table;
+mod text;
+
+/// demcal — calibrate DEM material parameters with designed experiments.
+#[derive(Debug, Parser)]
+#[command(name = "demcal", version, about, long_about = None, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Build an experimental design (Box–Behnken, central composite, factorial) or check a run table.
+    Design(cmd::design::DesignArgs),
+    /// Fit a response-surface model to a run table and print the ANOVA as Design-Expert does.
+    Fit(cmd::fit::FitArgs),
+    /// Find factor settings that hit measured targets (Derringer–Suich desirability).
+    Optimize(cmd::optimize::OptimizeArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Design(args) => cmd::design::run(args),
+        Command::Fit(args) => cmd::fit::run(args),
+        Command::Optimize(args) => cmd::optimize::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

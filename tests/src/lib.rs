@@ -1,0 +1,68 @@
+//! Helpers for the end-to-end tests in `tests/`: the real `demcal` binary, run as a user runs it.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+
+/// Path of a file in the shared test data folder (`tests/data/`).
+pub fn data(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data").join(name)
+}
+
+/// The `demcal` binary of this workspace's target directory.
+///
+/// Cargo builds a test package's own binaries only, and `demcal` lives in `demcal-cli`. Under
+/// cargo-nextest, which releases the build lock before running tests, the binary is (re)built here
+/// so it is never stale; under plain `cargo test`, which holds the lock, it must have been built
+/// first (`scripts/test.sh` does), and a missing binary fails with that instruction.
+pub fn demcal_bin() -> &'static Path {
+    static BIN: OnceLock<PathBuf> = OnceLock::new();
+    BIN.get_or_init(|| {
+        let exe = std::env::current_exe().expect("test executable path");
+        // target/<profile>/deps/<test> → target/<profile>/demcal
+        let profile_dir = exe.parent().and_then(Path::parent).expect("target profile dir").to_path_buf();
+        let bin = profile_dir.join(format!("demcal{}", std::env::consts::EXE_SUFFIX));
+        if std::env::var_os("NEXTEST").is_some() {
+            let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+            let mut cmd = Command::new(cargo);
+            cmd.args(["build", "--quiet", "-p", "demcal-cli", "--bin", "demcal"]);
+            if profile_dir.file_name().is_some_and(|n| n == "release") {
+                cmd.arg("--release");
+            }
+            let status = cmd.current_dir(env!("CARGO_MANIFEST_DIR")).status().expect("run cargo build");
+            assert!(status.success(), "cargo build -p demcal-cli failed");
+        }
+        assert!(bin.exists(), "{} is missing: run `cargo build -p demcal-cli` first", bin.display());
+        bin
+    })
+}
+
+/// Runs `demcal` with arguments and returns its output.
+pub fn demcal(args: &[&str]) -> Output {
+    Command::new(demcal_bin()).args(args).output().expect("run demcal")
+}
+
+/// Stdout as text.
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// Stderr as text.
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Writes `contents` to a fresh temporary file named `name` and returns its path.
+pub fn temp_file(name: &str, contents: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("demcal-test-{}-{}", std::process::id(), unique()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let path = dir.join(name);
+    std::fs::write(&path, contents).expect("write temp file");
+    path
+}
+
+fn unique() -> u64 {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static N: AtomicU64 = AtomicU64::new(0);
+    N.fetch_add(1, Ordering::Relaxed)
+}
