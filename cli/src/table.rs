@@ -2,9 +2,16 @@
 
 use anyhow::{Context, Result};
 use rsm::data::RunTable;
+use rsm::design::PointType;
 use std::path::Path;
 
-/// Reads a CSV run table with a header row; every cell must be a finite number.
+/// Point-type names of the `type` column of a run sheet written by `demcal design`.
+const POINT_TYPES: [PointType; 4] = [PointType::Factorial, PointType::Edge, PointType::Axial, PointType::Center];
+
+/// Reads a CSV run table with a header row; every cell must be a finite number, except the text
+/// `type` column of a run sheet written by `demcal design` (factorial, edge, axial, center), which
+/// is left out so that a sheet can be checked and, once responses are added, fitted as it was
+/// written.
 pub fn read_run_table(path: &Path) -> Result<RunTable> {
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
@@ -24,6 +31,18 @@ pub fn read_run_table(path: &Path) -> Result<RunTable> {
             continue; // a blank line at the end of a hand-edited file
         }
         rows.push(record.iter().map(str::to_string).collect());
+    }
+    let mut header = header;
+    if let Some(type_col) = header.iter().position(|h| h == "type") {
+        let is_sheet = rows
+            .iter()
+            .all(|r: &Vec<String>| r.get(type_col).is_some_and(|c| POINT_TYPES.iter().any(|t| t.as_str() == c)));
+        if is_sheet {
+            header.remove(type_col);
+            for r in &mut rows {
+                r.remove(type_col);
+            }
+        }
     }
     RunTable::from_text(header, rows).with_context(|| format!("in {}", path.display()))
 }

@@ -9,10 +9,9 @@ use crate::text::TextTable;
 use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand, ValueEnum};
 use rsm::Factor;
-use rsm::data::RunTable;
-use rsm::design::{self, CcdVariant, Design, DesignCheck, PointType, fmt_code, fmt_num};
+use rsm::design::{self, CcdVariant, Design, DesignCheck, fmt_code, fmt_num};
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Arguments of `demcal design`.
 #[derive(Debug, Args)]
@@ -245,7 +244,7 @@ fn run_sheet(design: &Design) -> (Vec<String>, Vec<Vec<String>>) {
 
 /// `demcal design check`: prints the report, then fails when the design is not valid.
 fn check(args: &CheckArgs) -> Result<()> {
-    let table = read_runs(&args.runs)?;
+    let table = read_run_table(&args.runs)?;
     let factors: Vec<String> = match &args.factors {
         Some(f) => f.iter().map(|s| s.trim().to_string()).collect(),
         None => design::guess_factor_columns(&table),
@@ -267,44 +266,6 @@ fn check(args: &CheckArgs) -> Result<()> {
         bail!("{} is not a valid design ({})", args.runs.display(), plural(result.problems.len(), "problem"));
     }
     Ok(())
-}
-
-/// Reads a run table as [`read_run_table`] does, except that the text `type` column of a run sheet
-/// written by `demcal design` (point types: factorial, edge, axial, center) is left out, so that a
-/// run sheet can be checked as it was written.
-fn read_runs(path: &Path) -> Result<RunTable> {
-    let mut reader = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .flexible(true)
-        .from_path(path)
-        .with_context(|| format!("cannot open run table {}", path.display()))?;
-    let mut header: Vec<String> = reader
-        .headers()
-        .with_context(|| format!("cannot read the header of {}", path.display()))?
-        .iter()
-        .map(str::to_string)
-        .collect();
-    let Some(type_col) = header.iter().position(|h| h == "type") else {
-        return read_run_table(path);
-    };
-    let mut rows: Vec<Vec<String>> = Vec::new();
-    for (i, record) in reader.records().enumerate() {
-        let record = record.with_context(|| format!("{}: cannot read row {}", path.display(), i + 1))?;
-        if record.iter().all(|c| c.trim().is_empty()) {
-            continue; // a blank line at the end of a hand-edited file, as read_run_table skips it
-        }
-        rows.push(record.iter().map(str::to_string).collect());
-    }
-    let point_types = [PointType::Factorial, PointType::Edge, PointType::Axial, PointType::Center];
-    let is_sheet = rows.iter().all(|r| r.get(type_col).is_some_and(|c| point_types.iter().any(|t| t.as_str() == c)));
-    if !is_sheet {
-        return read_run_table(path);
-    }
-    header.remove(type_col);
-    for r in &mut rows {
-        r.remove(type_col);
-    }
-    RunTable::from_text(header, rows).with_context(|| format!("in {}", path.display()))
 }
 
 /// Writes to standard output; a reader that closed the pipe early (`| head`) is not an error.

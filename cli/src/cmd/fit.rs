@@ -58,6 +58,8 @@ pub fn load_and_analyze(
             .columns
             .iter()
             .filter(|c| c.as_str() != response && !other_responses.contains(c) && !RunTable::is_index_column(c))
+            // A run sheet from `demcal design` has `<name>_coded` beside `<name>`: fit the natural one.
+            .filter(|c| !c.strip_suffix("_coded").is_some_and(|base| table.columns.iter().any(|o| o == base)))
             .cloned()
             .collect(),
     };
