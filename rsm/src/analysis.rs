@@ -127,10 +127,10 @@ pub fn analyze(data: &FitData, options: &AnalysisOptions) -> Result<(Fit, Analys
                 .into(),
         );
     }
-    if let Some(model) = anova.row("Model") {
-        if model.p_value.is_some_and(|p| p >= ALPHA) {
-            warnings.push(format!("The model is not significant (p = {}).", p_value(model.p_value.unwrap_or(1.0))));
-        }
+    if let Some(model) = anova.row("Model")
+        && model.p_value.is_some_and(|p| p >= ALPHA)
+    {
+        warnings.push(format!("The model is not significant (p = {}).", p_value(model.p_value.unwrap_or(1.0))));
     }
     if statistics.adeq_precision < 4.0 {
         warnings.push(format!(
@@ -139,14 +139,14 @@ pub fn analyze(data: &FitData, options: &AnalysisOptions) -> Result<(Fit, Analys
         ));
     }
     for d in &diagnostics {
-        if let Some(t) = d.externally_studentized {
-            if t.abs() > OUTLIER_T {
-                warnings.push(format!(
-                    "Run {}: externally studentized residual {} is beyond ±{OUTLIER_T} (possible outlier).",
-                    d.run,
-                    de(t)
-                ));
-            }
+        if let Some(t) = d.externally_studentized
+            && t.abs() > OUTLIER_T
+        {
+            warnings.push(format!(
+                "Run {}: externally studentized residual {} is beyond ±{OUTLIER_T} (possible outlier).",
+                d.run,
+                de(t)
+            ));
         }
     }
     let analysis = Analysis {

@@ -68,7 +68,7 @@ pub struct FitStatistics {
 }
 
 pub(crate) fn f_test(ms: f64, ms_err: f64, df1: usize, df2: usize) -> (Option<f64>, Option<f64>) {
-    if df1 == 0 || df2 == 0 || !(ms_err > 0.0) {
+    if df1 == 0 || df2 == 0 || ms_err.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
         return (None, None);
     }
     let f = ms / ms_err;

@@ -321,16 +321,14 @@ pub(crate) fn fit_terms(data: &FitData, model: ModelKind, terms: Vec<Term>, stri
             aliased_with: combo.iter().map(|(i, c)| (terms[*i].clone(), *c)).collect(),
         })
         .collect();
-    if strict {
-        if let Some(a) = aliased.iter().find(|a| a.term.order() <= 1) {
-            let with: Vec<String> = a.aliased_with.iter().map(|(t, c)| format!("{c:.4}·{}", t.name())).collect();
-            return Err(RsmError::Model(format!(
-                "singular design: main effect {} ({}) cannot be separated from {}",
-                a.term.name(),
-                data.factors[a.term.powers().iter().position(|&p| p > 0).unwrap_or(0)].name,
-                if with.is_empty() { "the other terms".to_string() } else { with.join(" + ") }
-            )));
-        }
+    if strict && let Some(a) = aliased.iter().find(|a| a.term.order() <= 1) {
+        let with: Vec<String> = a.aliased_with.iter().map(|(t, c)| format!("{c:.4}·{}", t.name())).collect();
+        return Err(RsmError::Model(format!(
+            "singular design: main effect {} ({}) cannot be separated from {}",
+            a.term.name(),
+            data.factors[a.term.powers().iter().position(|&p| p > 0).unwrap_or(0)].name,
+            if with.is_empty() { "the other terms".to_string() } else { with.join(" + ") }
+        )));
     }
     let kept_terms: Vec<Term> = screen.kept.iter().map(|&j| terms[j].clone()).collect();
     let xk = x.select_columns(&screen.kept);

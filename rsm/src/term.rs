@@ -163,11 +163,11 @@ impl Term {
             if i < chars.len() && chars[i] == '^' {
                 i += 1;
             }
-            if i < chars.len() {
-                if let Some(d) = chars[i].to_digit(10).or_else(|| from_superscript(chars[i])) {
-                    power = d as u8;
-                    i += 1;
-                }
+            if i < chars.len()
+                && let Some(d) = chars[i].to_digit(10).or_else(|| from_superscript(chars[i]))
+            {
+                power = d as u8;
+                i += 1;
             }
             if power == 0 {
                 return Err(err("a power of 0 is not a term".into()));

@@ -327,7 +327,7 @@ mod tests {
 
     /// A file of the shared test data folder (`tests/data/`).
     fn data(name: &str) -> PathBuf {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data").join(name)
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data").join(name)
     }
 
     #[derive(Debug, Parser)]

@@ -87,10 +87,10 @@ pub fn load_and_analyze(
         [m, _] => bail!("--model: only `reduced` takes a term list, got `{m}`"),
         _ => bail!("--model: give a model name"),
     };
-    if let ModelKind::Reduced(t) = &model {
-        if t.is_empty() {
-            bail!("--model reduced: the term list is empty");
-        }
+    if let ModelKind::Reduced(t) = &model
+        && t.is_empty()
+    {
+        bail!("--model reduced: the term list is empty");
     }
     let options = AnalysisOptions { model, backward: args.backward, ..AnalysisOptions::default() };
     let (fit, analysis) = analyze(&data, &options)?;
