@@ -23,11 +23,12 @@ cargo fmt --all -- --check || { echo "error: code is not formatted; run cargo fm
 # The end-to-end tests run the real binary; build it first so plain `cargo test` finds it too.
 cargo build -p demcal-cli --bin demcal
 
+# Doc tests first (nextest does not run them), so the suite's own summary is the last word.
+cargo test --workspace --doc --quiet
+
 if cargo nextest --version >/dev/null 2>&1; then
   cargo nextest run --workspace --no-fail-fast "$@"
 else
   echo "cargo-nextest not found; using cargo test"
   cargo test --workspace --no-fail-fast "$@"
 fi
-# Doc tests (nextest does not run them).
-cargo test --workspace --doc --quiet
