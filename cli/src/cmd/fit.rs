@@ -126,59 +126,15 @@ pub fn render(a: &Analysis, design: Option<&str>) -> String {
 
     let fs = &a.fit_summary;
     s.push_str("\nFit summary: sequential model sum of squares [Type I]\n");
-    let mut t = TextTable::new(&["Source", "Sum of Squares", "df", "Mean Square", "F-value", "p-value", ""]);
-    for r in &fs.sequential {
-        let note = if r.aliased {
-            "Aliased"
-        } else if r.suggested {
-            "Suggested"
-        } else {
-            ""
-        };
-        t.row(vec![
-            r.source.clone(),
-            de(r.sum_of_squares),
-            r.df.to_string(),
-            opt(r.mean_square),
-            opt(r.f_value),
-            opt_p(r.p_value),
-            note.into(),
-        ]);
-    }
-    s.push_str(&t.render(2));
+    s.push_str(&summary_table(&fs.sequential));
     if !fs.lack_of_fit.is_empty() {
         s.push_str("\nFit summary: lack of fit tests\n");
-        let mut t = TextTable::new(&["Source", "Sum of Squares", "df", "Mean Square", "F-value", "p-value", ""]);
-        for r in &fs.lack_of_fit {
-            let note = if r.aliased {
-                "Aliased"
-            } else if r.suggested {
-                "Suggested"
-            } else {
-                ""
-            };
-            t.row(vec![
-                r.source.clone(),
-                de(r.sum_of_squares),
-                r.df.to_string(),
-                opt(r.mean_square),
-                opt(r.f_value),
-                opt_p(r.p_value),
-                note.into(),
-            ]);
-        }
-        s.push_str(&t.render(2));
+        s.push_str(&summary_table(&fs.lack_of_fit));
     }
     s.push_str("\nFit summary: model summary statistics\n");
     let mut t = TextTable::new(&["Source", "Std. Dev.", "R²", "Adjusted R²", "Predicted R²", "PRESS", ""]);
     for m in &fs.models {
-        let note = if m.aliased {
-            "Aliased"
-        } else if m.suggested {
-            "Suggested"
-        } else {
-            ""
-        };
+        let note = mark(m.aliased, m.suggested);
         t.row(vec![
             m.model.clone(),
             opt(m.std_dev),
@@ -292,6 +248,34 @@ pub fn render(a: &Analysis, design: Option<&str>) -> String {
         }
     }
     s
+}
+
+/// Design-Expert's marks in the fit summary.
+fn mark(aliased: bool, suggested: bool) -> &'static str {
+    if aliased {
+        "Aliased"
+    } else if suggested {
+        "Suggested"
+    } else {
+        ""
+    }
+}
+
+/// A sequential or lack-of-fit table of the fit summary.
+fn summary_table(rows: &[rsm::summary::SummaryRow]) -> String {
+    let mut t = TextTable::new(&["Source", "Sum of Squares", "df", "Mean Square", "F-value", "p-value", ""]);
+    for r in rows {
+        t.row(vec![
+            r.source.clone(),
+            de(r.sum_of_squares),
+            r.df.to_string(),
+            opt(r.mean_square),
+            opt(r.f_value),
+            opt_p(r.p_value),
+            mark(r.aliased, r.suggested).into(),
+        ]);
+    }
+    t.render(2)
 }
 
 fn indent(text: &str) -> String {
