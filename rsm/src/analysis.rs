@@ -64,6 +64,21 @@ pub struct Analysis {
     pub warnings: Vec<String>,
 }
 
+/// A linear combination of terms written as a person would: `A − 1.00·B + 2.00·AB`.
+fn combination(terms: &[(Term, f64)]) -> String {
+    let mut s = String::new();
+    for (i, (t, c)) in terms.iter().enumerate() {
+        let sign = match (i, *c < 0.0) {
+            (0, true) => "−",
+            (0, false) => "",
+            (_, true) => " − ",
+            (_, false) => " + ",
+        };
+        s.push_str(&format!("{sign}{}·{}", de(c.abs()), t.name()));
+    }
+    s
+}
+
 /// Fits and analyses one response.
 pub fn analyze(data: &FitData, options: &AnalysisOptions) -> Result<(Fit, Analysis)> {
     if !(options.level > 0.0 && options.level < 1.0) {
@@ -90,12 +105,12 @@ pub fn analyze(data: &FitData, options: &AnalysisOptions) -> Result<(Fit, Analys
     let fit_summary = fit_summary(data)?;
     let mut warnings = Vec::new();
     for a in &fit.aliased {
-        let with: Vec<String> = a.aliased_with.iter().map(|(t, c)| format!("{}·{}", de(*c), t.name())).collect();
+        let with = combination(&a.aliased_with);
         warnings.push(format!(
             "The design is aliased for the {} model: {} cannot be estimated (it equals {} at these runs) and was left out.",
             options.model.label(),
             a.term.name(),
-            if with.is_empty() { "a combination of other terms".into() } else { with.join(" + ") }
+            if with.is_empty() { "a combination of other terms".into() } else { with }
         ));
     }
     if let Some(pred) = statistics.pred_r_squared {

@@ -183,7 +183,17 @@ pub fn run(args: OptimizeArgs) -> Result<()> {
                         .parse::<f64>()
                         .with_context(|| format!("--bound {}: {s:?} is not a number", factors[i].name))
                 };
-                b[i] = (factors[i].to_coded(parse(lo)?), factors[i].to_coded(parse(hi)?));
+                let (lo, hi) = (parse(lo)?, parse(hi)?);
+                let f = &factors[i];
+                if lo < f.low || hi > f.high || lo > hi {
+                    bail!(
+                        "--bound {}: {lo}:{hi} must be a range inside the design region {}:{} (low before high)",
+                        f.name,
+                        f.low,
+                        f.high
+                    );
+                }
+                b[i] = (f.to_coded(lo), f.to_coded(hi));
             }
         }
         options.bounds = Some(b);
