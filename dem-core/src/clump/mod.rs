@@ -1,0 +1,1 @@
+//! clump (being written).

@@ -1,0 +1,109 @@
+//! JKR cohesion in EDEM's form (Johnson, Kendall & Roberts 1971; paper eq. 1).
+//!
+//! With contact radius a, equivalent radius R*, modulus E* and surface energy γ (EDEM's γ, so the
+//! work of adhesion is 2γ):
+//!
+//!   F(a) = 4E*a³/(3R*) − 4√(πγE*)·a^{3/2},    δ(a) = a²/R* − √(4πγa/E*).
+//!
+//! The force is positive when repulsive. Under displacement control the contact survives past the
+//! force minimum (the pull-off force 3πγR*) down to the overlap where δ(a) turns,
+//! a_c = (πγR*²/(4E*))^{1/3}, δ_c = −3a_c²/R*: that is the break-off overlap. A contact forms only
+//! on touch (δ ≥ 0); once formed it holds until δ < δ_c. With γ = 0 this is Hertz: a = √(R*δ).
+
+/// Contact radius a on the stable branch (a ≥ a_c) for overlap `delta` ≥ δ_c, m.
+///
+/// Solves s⁴/R − c·s − δ = 0 for s = √a, c = √(4πγ/E*), by Newton's method. The function is
+/// convex in s, so Newton started to the right of the root converges monotonically; `warm` (the
+/// previous step's a) is used when it lies to the right, which it almost always does for a slowly
+/// changing overlap.
+pub fn contact_radius(delta: f64, r_star: f64, e_star: f64, gamma: f64, warm: f64) -> f64 {
+    if gamma <= 0.0 {
+        return (r_star * delta.max(0.0)).sqrt();
+    }
+    let c = (4.0 * std::f64::consts::PI * gamma / e_star).sqrt();
+    let f = |s: f64| s.powi(4) / r_star - c * s - delta;
+    // An upper bound of the root: s⁴/R = δ + cs ≤ 2·max(δ, cs).
+    let cold = (2.0 * r_star * delta.max(0.0)).powf(0.25).max((2.0 * c * r_star).powf(1.0 / 3.0));
+    let ws = warm.max(0.0).sqrt();
+    let mut s = if ws > 0.0 && f(ws) >= 0.0 { ws } else { cold };
+    let s_c = (c * r_star / 4.0).powf(1.0 / 3.0); // where f'(s) = 0: the break-off point
+    for _ in 0..60 {
+        let fs = f(s);
+        let d = 4.0 * s.powi(3) / r_star - c;
+        if d <= 0.0 {
+            break;
+        }
+        let next = (s - fs / d).max(s_c);
+        if (s - next).abs() <= 1e-15 * s {
+            s = next;
+            break;
+        }
+        s = next;
+    }
+    s * s
+}
+
+/// The JKR normal force at contact radius `a`, N, positive when repulsive.
+pub fn force(a: f64, r_star: f64, e_star: f64, gamma: f64) -> f64 {
+    4.0 * e_star * a.powi(3) / (3.0 * r_star) - 4.0 * (std::f64::consts::PI * gamma * e_star).sqrt() * a.powf(1.5)
+}
+
+/// Overlap below which a formed contact breaks, m (≤ 0; 0 without cohesion).
+pub fn breakoff_overlap(r_star: f64, e_star: f64, gamma: f64) -> f64 {
+    if gamma <= 0.0 {
+        return 0.0;
+    }
+    let a_c = (std::f64::consts::PI * gamma * r_star * r_star / (4.0 * e_star)).powf(1.0 / 3.0);
+    -3.0 * a_c * a_c / r_star
+}
+
+/// The largest attraction of the law (its force minimum), 3πγR*, N.
+pub fn pull_off_force(r_star: f64, gamma: f64) -> f64 {
+    3.0 * std::f64::consts::PI * gamma * r_star
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const R: f64 = 0.5e-3;
+    const E: f64 = 3.64e6;
+    const G: f64 = 0.2;
+
+    #[test]
+    fn contact_radius_inverts_the_overlap_law() {
+        let dc = breakoff_overlap(R, E, G);
+        for frac in [-0.999, -0.5, 0.0, 0.3, 1.0, 10.0, 100.0] {
+            let delta = if frac < 0.0 { -frac * dc } else { frac * dc.abs() };
+            let a = contact_radius(delta, R, E, G, 0.0);
+            let back = a * a / R - (4.0 * std::f64::consts::PI * G * a / E).sqrt();
+            assert!((back - delta).abs() < 1e-12 * dc.abs().max(delta.abs()), "δ = {delta}: got {back}");
+            // Warm start from a nearby radius gives the same answer.
+            let warm = contact_radius(delta, R, E, G, a * 1.01);
+            assert!((warm - a).abs() < 1e-12 * a);
+        }
+    }
+
+    #[test]
+    fn largest_attraction_is_three_pi_gamma_r_and_break_off_below_it() {
+        let dc = breakoff_overlap(R, E, G);
+        let n = 20_000;
+        let mut fmin = f64::INFINITY;
+        for i in 0..=n {
+            let delta = dc + (-2.0 * dc) * i as f64 / n as f64;
+            let a = contact_radius(delta, R, E, G, 0.0);
+            fmin = fmin.min(force(a, R, E, G));
+        }
+        assert!((fmin + pull_off_force(R, G)).abs() < 1e-6 * pull_off_force(R, G), "{fmin}");
+        // At break-off the force is 5/9 of the pull-off force (displacement control).
+        let a_c = contact_radius(dc, R, E, G, 0.0);
+        assert!((force(a_c, R, E, G) + 5.0 / 9.0 * pull_off_force(R, G)).abs() < 1e-6 * pull_off_force(R, G));
+    }
+
+    #[test]
+    fn without_cohesion_the_law_is_hertz() {
+        let a = contact_radius(1e-6, R, E, 0.0, 0.0);
+        assert!((force(a, R, E, 0.0) - 4.0 / 3.0 * E * R.sqrt() * 1e-9).abs() < 1e-12);
+        assert_eq!(breakoff_overlap(R, E, 0.0), 0.0);
+    }
+}

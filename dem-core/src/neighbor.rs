@@ -1,0 +1,253 @@
+//! Neighbour search: a cell grid and a Verlet list of sphere pairs with a skin.
+//!
+//! Pairs (i, j), i < j, of spheres of different bodies whose gap is below the skin are listed in
+//! sorted order. The list is rebuilt when some sphere has moved more than half the skin since the
+//! last build, so no contact can be missed in between. Contact state lives beside the list and is
+//! carried to the new list by merging the two sorted lists. Pairs are kept sorted, so every later
+//! gather visits each sphere's contacts in the same order on every run and thread count.
+
+use crate::contact::ContactState;
+use crate::math::Vec3;
+use rayon::prelude::*;
+
+/// The Verlet list and the contact state of each listed pair.
+#[derive(Debug, Clone, Default)]
+pub struct NeighborList {
+    /// Sphere pairs, sorted, i < j.
+    pub pairs: Vec<[u32; 2]>,
+    /// Contact state per pair, in the same order.
+    pub state: Vec<ContactState>,
+    /// For each sphere, the range of its entries in `entries` (CSR), length spheres + 1.
+    pub start: Vec<u32>,
+    /// (pair index, sphere is the first of the pair), grouped by sphere, in pair order.
+    pub entries: Vec<(u32, bool)>,
+    /// Sphere positions at the last build.
+    reference: Vec<Vec3>,
+    /// Skin distance, m.
+    pub skin: f64,
+    /// Number of builds so far.
+    pub builds: u64,
+}
+
+impl NeighborList {
+    /// An empty list with the given skin.
+    pub fn new(skin: f64) -> Self {
+        NeighborList { skin, ..NeighborList::default() }
+    }
+
+    /// Whether a sphere has moved more than half the skin since the last build (or the number of
+    /// spheres changed).
+    pub fn needs_rebuild(&self, positions: &[Vec3]) -> bool {
+        if positions.len() != self.reference.len() || self.builds == 0 {
+            return true;
+        }
+        let half2 = (0.5 * self.skin).powi(2);
+        positions.par_iter().zip(&self.reference).any(|(p, r)| (p - r).norm_squared() > half2)
+    }
+
+    /// Rebuilds the list for spheres at `positions` with `radius` and owning `body`.
+    pub fn rebuild(&mut self, positions: &[Vec3], radius: &[f64], body: &[u32]) {
+        let n = positions.len();
+        self.builds += 1;
+        self.reference = positions.to_vec();
+        let mut new_pairs: Vec<[u32; 2]> = Vec::new();
+        if n > 1 {
+            let grid = Grid::new(positions, radius, self.skin);
+            let skin = self.skin;
+            let per: Vec<Vec<u32>> = (0..n)
+                .into_par_iter()
+                .map(|i| {
+                    let mut js = Vec::new();
+                    grid.for_each_near(&positions[i], |j| {
+                        if j > i && body[j] != body[i] {
+                            let reach = radius[i] + radius[j] + skin;
+                            if (positions[i] - positions[j]).norm_squared() < reach * reach {
+                                js.push(j as u32);
+                            }
+                        }
+                    });
+                    js.sort_unstable();
+                    js
+                })
+                .collect();
+            new_pairs.reserve(per.iter().map(Vec::len).sum());
+            for (i, js) in per.into_iter().enumerate() {
+                new_pairs.extend(js.into_iter().map(|j| [i as u32, j]));
+            }
+        }
+        // Carry contact state over by merging the sorted old and new lists.
+        let mut new_state = vec![ContactState::default(); new_pairs.len()];
+        let (mut a, mut b) = (0, 0);
+        while a < self.pairs.len() && b < new_pairs.len() {
+            match self.pairs[a].cmp(&new_pairs[b]) {
+                std::cmp::Ordering::Less => a += 1,
+                std::cmp::Ordering::Greater => b += 1,
+                std::cmp::Ordering::Equal => {
+                    new_state[b] = self.state[a];
+                    a += 1;
+                    b += 1;
+                }
+            }
+        }
+        self.pairs = new_pairs;
+        self.state = new_state;
+        // CSR by sphere: counting sort of pair ends, pair order kept within each sphere.
+        let mut count = vec![0u32; n + 1];
+        for p in &self.pairs {
+            count[p[0] as usize + 1] += 1;
+            count[p[1] as usize + 1] += 1;
+        }
+        for i in 0..n {
+            count[i + 1] += count[i];
+        }
+        let mut fill = count.clone();
+        let mut entries = vec![(0u32, false); self.pairs.len() * 2];
+        for (k, p) in self.pairs.iter().enumerate() {
+            for (side, s) in [(true, p[0]), (false, p[1])] {
+                let at = &mut fill[s as usize];
+                entries[*at as usize] = (k as u32, side);
+                *at += 1;
+            }
+        }
+        self.start = count;
+        self.entries = entries;
+    }
+}
+
+/// A uniform grid of cells at least as wide as the largest interaction distance.
+struct Grid {
+    origin: Vec3,
+    cell: f64,
+    dims: [usize; 3],
+    /// Start of each cell's spheres in `items`, length cells + 1.
+    start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl Grid {
+    fn new(positions: &[Vec3], radius: &[f64], skin: f64) -> Self {
+        let r_max = radius.iter().copied().fold(0.0f64, f64::max);
+        let (mut lo, mut hi) = (positions[0], positions[0]);
+        for p in positions {
+            lo = lo.inf(p);
+            hi = hi.sup(p);
+        }
+        let mut cell = 2.0 * r_max + skin;
+        // Keep the number of cells within a few per sphere, so sparse or spread-out systems (a
+        // particle thrown far away) do not allocate huge grids.
+        let span = hi - lo;
+        let limit = (8 * positions.len()).max(64) as f64;
+        while ((span.x / cell).floor() + 1.0) * ((span.y / cell).floor() + 1.0) * ((span.z / cell).floor() + 1.0)
+            > limit
+        {
+            cell *= 1.5;
+        }
+        let dims = [0, 1, 2].map(|k| (span[k] / cell).floor() as usize + 1);
+        let ncell = dims[0] * dims[1] * dims[2];
+        let index = |p: &Vec3| -> usize {
+            let c = [0, 1, 2].map(|k| (((p[k] - lo[k]) / cell) as usize).min(dims[k] - 1));
+            (c[2] * dims[1] + c[1]) * dims[0] + c[0]
+        };
+        let mut start = vec![0u32; ncell + 1];
+        let cells: Vec<usize> = positions.iter().map(index).collect();
+        for &c in &cells {
+            start[c + 1] += 1;
+        }
+        for c in 0..ncell {
+            start[c + 1] += start[c];
+        }
+        let mut fill = start.clone();
+        let mut items = vec![0u32; positions.len()];
+        for (i, &c) in cells.iter().enumerate() {
+            items[fill[c] as usize] = i as u32;
+            fill[c] += 1;
+        }
+        Grid { origin: lo, cell, dims, start, items }
+    }
+
+    fn for_each_near(&self, p: &Vec3, mut f: impl FnMut(usize)) {
+        let c = [0, 1, 2].map(|k| (((p[k] - self.origin[k]) / self.cell) as isize).clamp(0, self.dims[k] as isize - 1));
+        for dz in -1..=1isize {
+            let z = c[2] + dz;
+            if z < 0 || z >= self.dims[2] as isize {
+                continue;
+            }
+            for dy in -1..=1isize {
+                let y = c[1] + dy;
+                if y < 0 || y >= self.dims[1] as isize {
+                    continue;
+                }
+                for dx in -1..=1isize {
+                    let x = c[0] + dx;
+                    if x < 0 || x >= self.dims[0] as isize {
+                        continue;
+                    }
+                    let cell = ((z as usize * self.dims[1]) + y as usize) * self.dims[0] + x as usize;
+                    for &j in &self.items[self.start[cell] as usize..self.start[cell + 1] as usize] {
+                        f(j as usize);
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lattice(n: usize, spacing: f64, seed: u64) -> Vec<Vec3> {
+        let mut s = seed;
+        let mut rnd = || {
+            s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = s;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        };
+        (0..n * n * n)
+            .map(|k| {
+                let (x, y, z) = (k % n, (k / n) % n, k / (n * n));
+                Vec3::new(x as f64, y as f64, z as f64) * spacing + Vec3::new(rnd(), rnd(), rnd()) * 0.3 * spacing
+            })
+            .collect()
+    }
+
+    #[test]
+    fn verlet_list_equals_brute_force_for_polydisperse_spheres() {
+        let pos = lattice(8, 2.0e-3, 5);
+        let radius: Vec<f64> = (0..pos.len()).map(|i| 0.6e-3 + 0.5e-3 * ((i * 7919) % 13) as f64 / 13.0).collect();
+        let body: Vec<u32> = (0..pos.len() as u32).map(|i| i / 2).collect(); // pairs of spheres share a body
+        let mut list = NeighborList::new(0.2e-3);
+        list.rebuild(&pos, &radius, &body);
+        let mut brute = Vec::new();
+        for i in 0..pos.len() {
+            for j in i + 1..pos.len() {
+                if body[i] != body[j] && (pos[i] - pos[j]).norm() < radius[i] + radius[j] + 0.2e-3 {
+                    brute.push([i as u32, j as u32]);
+                }
+            }
+        }
+        assert_eq!(list.pairs, brute);
+        // CSR lists every pair twice, once per sphere.
+        assert_eq!(list.entries.len(), 2 * brute.len());
+        assert_eq!(list.start[pos.len()] as usize, 2 * brute.len());
+    }
+
+    #[test]
+    fn state_survives_a_rebuild_for_pairs_still_listed() {
+        let pos = vec![Vec3::zeros(), Vec3::new(2.05e-3, 0.0, 0.0), Vec3::new(10e-3, 0.0, 0.0)];
+        let radius = vec![1e-3; 3];
+        let body = vec![0, 1, 2];
+        let mut list = NeighborList::new(0.2e-3);
+        list.rebuild(&pos, &radius, &body);
+        assert_eq!(list.pairs, vec![[0, 1]]);
+        list.state[0].contact_radius = 42.0;
+        let moved = vec![pos[0], pos[1], Vec3::new(4.1e-3, 0.0, 0.0)];
+        assert!(list.needs_rebuild(&moved));
+        list.rebuild(&moved, &radius, &body);
+        assert_eq!(list.pairs, vec![[0, 1], [1, 2]]);
+        assert_eq!(list.state[0].contact_radius, 42.0);
+        assert_eq!(list.state[1], ContactState::default());
+    }
+}

@@ -1,0 +1,98 @@
+//! Particles as a structure of arrays: rigid bodies, and the spheres they are made of.
+//!
+//! A body is a single sphere or a rigid multi-sphere clump. Bodies carry the dynamics (position of
+//! the centre of mass, velocity, orientation, angular momentum, principal inertia); spheres carry
+//! the contact geometry (body, offset in the body frame, radius, material). A plain sphere is a
+//! body with one sphere at offset zero.
+
+use crate::math::{Quat, Vec3};
+
+/// All bodies, one entry per index in every array.
+#[derive(Debug, Clone, Default)]
+pub struct Bodies {
+    /// Centre of mass, m.
+    pub position: Vec<Vec3>,
+    /// Velocity of the centre of mass, m/s.
+    pub velocity: Vec<Vec3>,
+    /// Orientation, body frame → world.
+    pub orientation: Vec<Quat>,
+    /// Angular velocity in the world frame, rad/s (kept consistent with `angular_momentum`).
+    pub angular_velocity: Vec<Vec3>,
+    /// Angular momentum in the world frame, kg·m²/s.
+    pub angular_momentum: Vec<Vec3>,
+    /// Mass, kg.
+    pub mass: Vec<f64>,
+    /// Principal moments of inertia in the body frame, kg·m².
+    pub inertia: Vec<Vec3>,
+    /// Distance from the centre of mass to the farthest sphere surface, m (neighbour search).
+    pub bounding_radius: Vec<f64>,
+    /// A label that outputs keep (layer, colour), for example the field trial's soil layers.
+    pub tag: Vec<u32>,
+    /// Force on the body this step, N.
+    pub force: Vec<Vec3>,
+    /// Torque about the centre of mass this step, excluding rolling friction, N·m.
+    pub torque: Vec<Vec3>,
+    /// Sum of the rolling-friction torque magnitudes this step, N·m; applied along −ω̂.
+    pub rolling_torque: Vec<f64>,
+}
+
+impl Bodies {
+    /// Number of bodies.
+    pub fn len(&self) -> usize {
+        self.position.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.position.is_empty()
+    }
+
+    /// Angular velocity from angular momentum: ω = R·I⁻¹·Rᵀ·L.
+    pub fn omega_from_momentum(q: &Quat, inertia: &Vec3, l: &Vec3) -> Vec3 {
+        let lb = q.inverse_transform_vector(l);
+        q.transform_vector(&Vec3::new(lb.x / inertia.x, lb.y / inertia.y, lb.z / inertia.z))
+    }
+
+    /// Angular momentum from angular velocity: L = R·I·Rᵀ·ω.
+    pub fn momentum_from_omega(q: &Quat, inertia: &Vec3, w: &Vec3) -> Vec3 {
+        let wb = q.inverse_transform_vector(w);
+        q.transform_vector(&Vec3::new(wb.x * inertia.x, wb.y * inertia.y, wb.z * inertia.z))
+    }
+
+    /// Kinetic energy, translational plus rotational, J.
+    pub fn kinetic_energy(&self) -> f64 {
+        (0..self.len())
+            .map(|i| {
+                0.5 * self.mass[i] * self.velocity[i].norm_squared()
+                    + 0.5 * self.angular_velocity[i].dot(&self.angular_momentum[i])
+            })
+            .sum()
+    }
+}
+
+/// All spheres (contact elements).
+#[derive(Debug, Clone, Default)]
+pub struct Spheres {
+    /// The body each sphere belongs to.
+    pub body: Vec<u32>,
+    /// Centre offset in the body frame, m.
+    pub offset: Vec<Vec3>,
+    /// Radius, m.
+    pub radius: Vec<f64>,
+    /// Material index.
+    pub material: Vec<u16>,
+    /// World position of the centre this step, m (derived from the body pose).
+    pub position: Vec<Vec3>,
+}
+
+impl Spheres {
+    /// Number of spheres.
+    pub fn len(&self) -> usize {
+        self.body.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.body.is_empty()
+    }
+}

@@ -1,0 +1,633 @@
+//! The simulation: bodies, spheres, walls, contacts, and the time step that moves them.
+//!
+//! One step is velocity Verlet: a half kick of velocities and angular momenta with the forces of
+//! the last step, a drift of positions and orientations, new contact forces, and a second half
+//! kick. Forces are computed per pair in parallel into a per-pair buffer and then gathered per
+//! sphere and per body in a fixed order, with no atomics or thread-local sums, so 1 and 2 threads
+//! give bit-identical states.
+
+use crate::contact::{ContactInput, ContactState, PairConstants, contact_force, rolling};
+use crate::error::{DemError, Result};
+use crate::material::MaterialTable;
+use crate::math::{Quat, Vec3, unit};
+use crate::neighbor::NeighborList;
+use crate::outcome::RunOutcome;
+use crate::particle::{Bodies, Spheres};
+use crate::timestep::{DEFAULT_FRACTION, rayleigh};
+use crate::wall::{Pose, Wall};
+use rayon::prelude::*;
+
+/// The contact of one sphere with one wall feature, kept from step to step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct WallContact {
+    wall: u16,
+    key: u32,
+    state: ContactState,
+    seen: bool,
+}
+
+/// What a pair contributes this step.
+#[derive(Debug, Clone, Copy, Default)]
+struct PairOut {
+    force: Vec3,
+    torque_i: Vec3,
+    torque_j: Vec3,
+    roll_i: f64,
+    roll_j: f64,
+    overlap: f64,
+}
+
+/// A wall force contribution of one sphere.
+#[derive(Debug, Clone, Copy)]
+struct WallPush {
+    wall: u16,
+    force: Vec3,
+    point: Vec3,
+}
+
+/// A complete DEM system.
+#[derive(Debug, Clone)]
+pub struct World {
+    materials: MaterialTable,
+    /// Pair constants, n×n by material index (`None` where the pair is not set).
+    constants: Vec<Option<PairConstants>>,
+    /// Rigid bodies.
+    pub bodies: Bodies,
+    /// Spheres; those of one body are contiguous.
+    pub spheres: Spheres,
+    /// First sphere of each body, length bodies + 1.
+    body_spheres: Vec<u32>,
+    /// Walls.
+    pub walls: Vec<Wall>,
+    wall_contacts: Vec<Vec<WallContact>>,
+    wall_push: Vec<Vec<WallPush>>,
+    /// Force on each wall this step, N.
+    pub wall_force: Vec<Vec3>,
+    /// Torque on each wall about its current pivot this step, N·m.
+    pub wall_torque: Vec<Vec3>,
+    neighbors: NeighborList,
+    pair_out: Vec<PairOut>,
+    sphere_force: Vec<Vec3>,
+    sphere_torque: Vec<Vec3>,
+    sphere_roll: Vec<f64>,
+    /// Gravity, m/s².
+    pub gravity: Vec3,
+    dt: Option<f64>,
+    /// Simulated time, s.
+    pub time: f64,
+    /// Steps taken.
+    pub step: u64,
+    prepared: bool,
+}
+
+impl World {
+    /// An empty world with these materials and gravity.
+    pub fn new(materials: MaterialTable, gravity: Vec3) -> Self {
+        World {
+            materials,
+            constants: Vec::new(),
+            bodies: Bodies::default(),
+            spheres: Spheres::default(),
+            body_spheres: vec![0],
+            walls: Vec::new(),
+            wall_contacts: Vec::new(),
+            wall_push: Vec::new(),
+            wall_force: Vec::new(),
+            wall_torque: Vec::new(),
+            neighbors: NeighborList::new(0.0),
+            pair_out: Vec::new(),
+            sphere_force: Vec::new(),
+            sphere_torque: Vec::new(),
+            sphere_roll: Vec::new(),
+            gravity,
+            dt: None,
+            time: 0.0,
+            step: 0,
+            prepared: false,
+        }
+    }
+
+    /// The material table.
+    pub fn materials(&self) -> &MaterialTable {
+        &self.materials
+    }
+
+    fn check_material(&self, material: usize) -> Result<()> {
+        if material >= self.materials.len() {
+            return Err(DemError::Missing { kind: "material", index: material, count: self.materials.len() });
+        }
+        Ok(())
+    }
+
+    /// Adds a solid sphere of the material's density; returns its body index.
+    pub fn add_sphere(
+        &mut self,
+        position: Vec3,
+        velocity: Vec3,
+        radius: f64,
+        material: usize,
+        tag: u32,
+    ) -> Result<usize> {
+        self.check_material(material)?;
+        if !(radius.is_finite() && radius > 0.0) {
+            return Err(DemError::invalid("radius", format!("must be positive, got {radius}")));
+        }
+        let mass = self.materials.material(material).density * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
+        let i = 0.4 * mass * radius * radius;
+        self.add_body(
+            &[(Vec3::zeros(), radius)],
+            mass,
+            Vec3::new(i, i, i),
+            position,
+            Quat::identity(),
+            velocity,
+            material,
+            tag,
+        )
+    }
+
+    /// Adds a rigid body made of spheres `(offset in the body frame, radius)`, with its mass and
+    /// principal inertia (the body frame must be the principal frame, centred at the centre of mass).
+    #[allow(clippy::too_many_arguments)]
+    pub fn add_body(
+        &mut self,
+        spheres: &[(Vec3, f64)],
+        mass: f64,
+        inertia: Vec3,
+        position: Vec3,
+        orientation: Quat,
+        velocity: Vec3,
+        material: usize,
+        tag: u32,
+    ) -> Result<usize> {
+        self.check_material(material)?;
+        if spheres.is_empty() {
+            return Err(DemError::invalid("body", "needs at least one sphere"));
+        }
+        if !(mass.is_finite() && mass > 0.0) || inertia.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+            return Err(DemError::invalid("body", "mass and principal moments of inertia must be positive"));
+        }
+        if !position.iter().chain(velocity.iter()).all(|v| v.is_finite()) {
+            return Err(DemError::invalid("body", "position and velocity must be finite"));
+        }
+        let b = &mut self.bodies;
+        let id = b.len();
+        b.position.push(position);
+        b.velocity.push(velocity);
+        b.orientation.push(orientation);
+        b.angular_velocity.push(Vec3::zeros());
+        b.angular_momentum.push(Vec3::zeros());
+        b.mass.push(mass);
+        b.inertia.push(inertia);
+        b.bounding_radius.push(spheres.iter().map(|(o, r)| o.norm() + r).fold(0.0, f64::max));
+        b.tag.push(tag);
+        b.force.push(Vec3::zeros());
+        b.torque.push(Vec3::zeros());
+        b.rolling_torque.push(0.0);
+        for (offset, radius) in spheres {
+            if !(radius.is_finite() && *radius > 0.0) {
+                return Err(DemError::invalid("radius", format!("must be positive, got {radius}")));
+            }
+            let s = &mut self.spheres;
+            s.body.push(id as u32);
+            s.offset.push(*offset);
+            s.radius.push(*radius);
+            s.material.push(material as u16);
+            s.position.push(position + orientation.transform_vector(offset));
+            self.wall_contacts.push(Vec::new());
+            self.wall_push.push(Vec::new());
+        }
+        self.body_spheres.push(self.spheres.len() as u32);
+        self.prepared = false;
+        Ok(id)
+    }
+
+    /// Sets a body's angular velocity (world frame), rad/s.
+    pub fn set_angular_velocity(&mut self, body: usize, w: Vec3) {
+        let b = &mut self.bodies;
+        b.angular_velocity[body] = w;
+        b.angular_momentum[body] = Bodies::momentum_from_omega(&b.orientation[body], &b.inertia[body], &w);
+    }
+
+    /// Sets a body's velocity, m/s.
+    pub fn set_velocity(&mut self, body: usize, v: Vec3) {
+        self.bodies.velocity[body] = v;
+    }
+
+    /// Adds a wall; returns its index.
+    pub fn add_wall(&mut self, wall: Wall) -> Result<usize> {
+        self.check_material(wall.material as usize)?;
+        self.walls.push(wall);
+        self.wall_force.push(Vec3::zeros());
+        self.wall_torque.push(Vec3::zeros());
+        self.prepared = false;
+        Ok(self.walls.len() - 1)
+    }
+
+    /// The Rayleigh time step of the softest, smallest sphere, s.
+    pub fn rayleigh_time_step(&self) -> Option<f64> {
+        (0..self.spheres.len())
+            .map(|s| {
+                let m = self.materials.material(self.spheres.material[s] as usize);
+                rayleigh(self.spheres.radius[s], m.density, m.shear_modulus, m.poisson)
+            })
+            .reduce(f64::min)
+    }
+
+    /// Sets the time step; a step above the Rayleigh estimate is refused.
+    pub fn set_time_step(&mut self, dt: f64) -> Result<()> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(DemError::invalid("dt", format!("must be positive, got {dt}")));
+        }
+        if let Some(r) = self.rayleigh_time_step() {
+            if dt > r {
+                return Err(DemError::TimeStep { dt, rayleigh: r, suggested: DEFAULT_FRACTION * r });
+            }
+        }
+        self.dt = Some(dt);
+        Ok(())
+    }
+
+    /// The time step in use: the one set, or [`DEFAULT_FRACTION`] of the Rayleigh time step.
+    pub fn time_step(&self) -> f64 {
+        self.dt.or_else(|| self.rayleigh_time_step().map(|r| DEFAULT_FRACTION * r)).unwrap_or(1e-5)
+    }
+
+    /// Number of active contacts (pairs and walls).
+    pub fn contact_count(&self) -> usize {
+        self.neighbors.state.iter().filter(|s| s.formed).count()
+            + self.wall_contacts.iter().map(|w| w.iter().filter(|c| c.state.formed).count()).sum::<usize>()
+    }
+
+    /// Pair constants by material, checking that every pair that can meet is set.
+    fn prepare(&mut self) -> Result<()> {
+        let n = self.materials.len();
+        self.constants = vec![None; n * n];
+        let mut used: Vec<bool> = vec![false; n];
+        for &m in &self.spheres.material {
+            used[m as usize] = true;
+        }
+        let wall_mats: Vec<usize> = self.walls.iter().map(|w| w.material as usize).collect();
+        for i in 0..n {
+            for j in 0..n {
+                let needed = (used[i] && used[j]) || (used[i] && wall_mats.contains(&j));
+                match self.materials.pair(i, j) {
+                    Ok(p) => {
+                        self.constants[i * n + j] =
+                            Some(PairConstants::new(self.materials.material(i), self.materials.material(j), &p))
+                    }
+                    Err(e) if needed => return Err(e),
+                    Err(_) => {}
+                }
+            }
+        }
+        if let Some(dt) = self.dt {
+            self.set_time_step(dt)?;
+        }
+        // The skin must cover the largest JKR break-off gap, or a stretched cohesive contact could
+        // leave the list while still formed; 10 % of the smallest radius otherwise.
+        let r_min = self.spheres.radius.iter().copied().fold(f64::INFINITY, f64::min);
+        let r_max = self.spheres.radius.iter().copied().fold(0.0, f64::max);
+        let gap = self.constants.iter().flatten().map(|c| -c.breakoff_overlap(r_max)).fold(0.0, f64::max);
+        self.neighbors = NeighborList::new((0.1 * r_min).max(2.5 * gap));
+        self.pair_out.clear();
+        self.prepared = true;
+        self.compute_forces();
+        Ok(())
+    }
+
+    fn update_sphere_positions(&mut self) {
+        let b = &self.bodies;
+        let s = &mut self.spheres;
+        s.position.par_iter_mut().enumerate().for_each(|(k, x)| {
+            let body = s.body[k] as usize;
+            *x = b.position[body] + b.orientation[body].transform_vector(&s.offset[k]);
+        });
+    }
+
+    /// Contact forces of the current configuration into body force, torque and rolling torque.
+    fn compute_forces(&mut self) {
+        self.update_sphere_positions();
+        if self.neighbors.needs_rebuild(&self.spheres.position) {
+            self.neighbors.rebuild(&self.spheres.position, &self.spheres.radius, &self.spheres.body);
+        }
+        let dt = self.time_step();
+        let nmat = self.materials.len();
+        let (bodies, spheres, constants) = (&self.bodies, &self.spheres, &self.constants);
+        self.pair_out.resize(self.neighbors.pairs.len(), PairOut::default());
+        self.neighbors
+            .pairs
+            .par_iter()
+            .zip(self.neighbors.state.par_iter_mut())
+            .zip(self.pair_out.par_iter_mut())
+            .for_each(|((p, st), out)| {
+                *out = PairOut::default();
+                let (i, j) = (p[0] as usize, p[1] as usize);
+                let d = spheres.position[i] - spheres.position[j];
+                let (ri, rj) = (spheres.radius[i], spheres.radius[j]);
+                let dist2 = d.norm_squared();
+                if !st.formed && dist2 >= (ri + rj) * (ri + rj) {
+                    return;
+                }
+                let Some(c) = constants[spheres.material[i] as usize * nmat + spheres.material[j] as usize] else {
+                    return;
+                };
+                let dist = dist2.sqrt();
+                let overlap = ri + rj - dist;
+                let n = if dist > 0.0 { d / dist } else { Vec3::z() };
+                let (bi, bj) = (spheres.body[i] as usize, spheres.body[j] as usize);
+                let point = spheres.position[i] - n * (ri - 0.5 * overlap);
+                let (ai, aj) = (point - bodies.position[bi], point - bodies.position[bj]);
+                let vi = bodies.velocity[bi] + bodies.angular_velocity[bi].cross(&ai);
+                let vj = bodies.velocity[bj] + bodies.angular_velocity[bj].cross(&aj);
+                let (mi, mj) = (bodies.mass[bi], bodies.mass[bj]);
+                let inp = ContactInput {
+                    overlap,
+                    normal: n,
+                    relative_velocity: vi - vj,
+                    r_star: ri * rj / (ri + rj),
+                    m_star: mi * mj / (mi + mj),
+                    dt,
+                };
+                if let Some(f) = contact_force(&c, &inp, st) {
+                    *out = PairOut {
+                        force: f.force,
+                        torque_i: ai.cross(&f.force),
+                        torque_j: aj.cross(&(-f.force)),
+                        roll_i: rolling::torque_magnitude(c.rolling_friction, f.elastic_normal_force, ai.norm()),
+                        roll_j: rolling::torque_magnitude(c.rolling_friction, f.elastic_normal_force, aj.norm()),
+                        overlap,
+                    };
+                }
+            });
+
+        let poses: Vec<Pose> = self.walls.iter().map(|w| w.motion.pose(self.time)).collect();
+        let walls = &self.walls;
+        let (pairs_out, nl) = (&self.pair_out, &self.neighbors);
+        self.sphere_force.resize(spheres.len(), Vec3::zeros());
+        self.sphere_torque.resize(spheres.len(), Vec3::zeros());
+        self.sphere_roll.resize(spheres.len(), 0.0);
+        (
+            self.sphere_force.par_iter_mut(),
+            self.sphere_torque.par_iter_mut(),
+            self.sphere_roll.par_iter_mut(),
+            self.wall_contacts.par_iter_mut(),
+            self.wall_push.par_iter_mut(),
+        )
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(s, (force, torque, roll, contacts, push))| {
+                let (mut f, mut t, mut r) = (Vec3::zeros(), Vec3::zeros(), 0.0);
+                for &(k, first) in &nl.entries[nl.start[s] as usize..nl.start[s + 1] as usize] {
+                    let o = &pairs_out[k as usize];
+                    if first {
+                        f += o.force;
+                        t += o.torque_i;
+                        r += o.roll_i;
+                    } else {
+                        f -= o.force;
+                        t += o.torque_j;
+                        r += o.roll_j;
+                    }
+                }
+                push.clear();
+                for c in contacts.iter_mut() {
+                    c.seen = false;
+                }
+                let x = spheres.position[s];
+                let rad = spheres.radius[s];
+                let b = spheres.body[s] as usize;
+                let mat = spheres.material[s] as usize;
+                for (w, wall) in walls.iter().enumerate() {
+                    let Some(c) = constants[mat * nmat + wall.material as usize] else { continue };
+                    let range = -c.breakoff_overlap(rad);
+                    let Some(hit) = wall.shape.hit(&poses[w], &x, rad, range.max(0.0)) else { continue };
+                    let idx = match contacts.iter().position(|k| k.wall == w as u16 && k.key == hit.key) {
+                        Some(i) => i,
+                        None => {
+                            if hit.overlap < 0.0 {
+                                continue; // not touching and no contact to keep
+                            }
+                            contacts.push(WallContact {
+                                wall: w as u16,
+                                key: hit.key,
+                                state: ContactState::default(),
+                                seen: false,
+                            });
+                            contacts.len() - 1
+                        }
+                    };
+                    let arm = hit.point - bodies.position[b];
+                    let v =
+                        bodies.velocity[b] + bodies.angular_velocity[b].cross(&arm) - poses[w].velocity_at(&hit.point);
+                    let inp = ContactInput {
+                        overlap: hit.overlap,
+                        normal: hit.normal,
+                        relative_velocity: v,
+                        r_star: rad,
+                        m_star: bodies.mass[b],
+                        dt,
+                    };
+                    let entry = &mut contacts[idx];
+                    entry.seen = true;
+                    if let Some(cf) = contact_force(&c, &inp, &mut entry.state) {
+                        f += cf.force;
+                        t += arm.cross(&cf.force);
+                        r += rolling::torque_magnitude(c.rolling_friction, cf.elastic_normal_force, arm.norm());
+                        push.push(WallPush { wall: w as u16, force: cf.force, point: hit.point });
+                    }
+                }
+                contacts.retain(|c| c.seen && c.state.formed);
+                *force = f;
+                *torque = t;
+                *roll = r;
+            });
+
+        let (sf, st, sr, bs) = (&self.sphere_force, &self.sphere_torque, &self.sphere_roll, &self.body_spheres);
+        let b = &mut self.bodies;
+        let g = self.gravity;
+        (b.force.par_iter_mut(), b.torque.par_iter_mut(), b.rolling_torque.par_iter_mut(), b.mass.par_iter())
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(k, (f, t, r, m))| {
+                let range = bs[k] as usize..bs[k + 1] as usize;
+                *f = g * *m + sf[range.clone()].iter().sum::<Vec3>();
+                *t = st[range.clone()].iter().sum::<Vec3>();
+                *r = sr[range].iter().sum::<f64>();
+            });
+
+        self.wall_force.iter_mut().for_each(|f| *f = Vec3::zeros());
+        self.wall_torque.iter_mut().for_each(|t| *t = Vec3::zeros());
+        for push in &self.wall_push {
+            for p in push {
+                let w = p.wall as usize;
+                let pivot = poses[w].pivot + poses[w].translation;
+                self.wall_force[w] -= p.force;
+                self.wall_torque[w] -= (p.point - pivot).cross(&p.force);
+            }
+        }
+    }
+
+    /// Half a kick: velocities and angular momenta by `h` times the current forces, with rolling
+    /// friction that may stop a spin but never reverse it.
+    fn kick(&mut self, h: f64) {
+        let b = &mut self.bodies;
+        (
+            b.velocity.par_iter_mut(),
+            b.angular_momentum.par_iter_mut(),
+            b.angular_velocity.par_iter_mut(),
+            b.force.par_iter(),
+            b.torque.par_iter(),
+            b.rolling_torque.par_iter(),
+            b.mass.par_iter(),
+            b.inertia.par_iter(),
+            b.orientation.par_iter(),
+        )
+            .into_par_iter()
+            .for_each(|(v, l, w, f, t, roll, m, inertia, q)| {
+                *v += f * (h / m);
+                let mut l_new = *l + t * h;
+                if *roll > 0.0 {
+                    if let Some(w_hat) = unit(w) {
+                        let w_free = Bodies::omega_from_momentum(q, inertia, &l_new);
+                        let dl = -w_hat * (roll * h);
+                        let dw = Bodies::omega_from_momentum(q, inertia, &dl);
+                        let along = w_free.dot(&w_hat).max(0.0);
+                        let brake = -dw.dot(&w_hat);
+                        let s = if brake > along { along / brake } else { 1.0 };
+                        l_new += dl * s;
+                    }
+                }
+                *l = l_new;
+                *w = Bodies::omega_from_momentum(q, inertia, l);
+            });
+    }
+
+    /// Positions and orientations by one step at the current velocities.
+    fn drift(&mut self, dt: f64) {
+        let b = &mut self.bodies;
+        (
+            b.position.par_iter_mut(),
+            b.orientation.par_iter_mut(),
+            b.angular_velocity.par_iter_mut(),
+            b.velocity.par_iter(),
+            b.angular_momentum.par_iter(),
+            b.inertia.par_iter(),
+        )
+            .into_par_iter()
+            .for_each(|(x, q, w, v, l, inertia)| {
+                *x += v * dt;
+                *q = Quat::from_scaled_axis(*w * dt) * *q;
+                *w = Bodies::omega_from_momentum(q, inertia, l);
+            });
+    }
+
+    /// The first body whose state is not finite, or whose spheres overlap by more than half the
+    /// smaller radius.
+    fn divergence(&self) -> Option<(usize, String)> {
+        let b = &self.bodies;
+        if let Some(i) = (0..b.len()).into_par_iter().find_first(|&i| {
+            !(b.position[i].iter().all(|v| v.is_finite())
+                && b.velocity[i].iter().all(|v| v.is_finite())
+                && b.angular_velocity[i].iter().all(|v| v.is_finite()))
+        }) {
+            return Some((i, "non-finite position or velocity".into()));
+        }
+        let s = &self.spheres;
+        let pairs = &self.neighbors.pairs;
+        if let Some(k) = (0..pairs.len()).into_par_iter().find_first(|&k| {
+            let [i, j] = pairs[k];
+            self.pair_out[k].overlap > 0.5 * s.radius[i as usize].min(s.radius[j as usize])
+        }) {
+            let [i, j] = pairs[k];
+            return Some((
+                s.body[i as usize] as usize,
+                format!(
+                    "overlap {:.3e} m with body {} exceeds half the smaller radius (time step too large or particles created overlapping)",
+                    self.pair_out[k].overlap, s.body[j as usize]
+                ),
+            ));
+        }
+        None
+    }
+
+    /// Advances one step. `Err` carries the outcome when the step diverged.
+    pub fn step(&mut self) -> std::result::Result<(), RunOutcome> {
+        if !self.prepared {
+            self.prepare().map_err(|e| RunOutcome::Diverged {
+                at_step: self.step,
+                particle: 0,
+                reason: e.to_string(),
+            })?;
+        }
+        let dt = self.time_step();
+        self.kick(0.5 * dt);
+        self.drift(dt);
+        self.time += dt;
+        self.step += 1;
+        self.compute_forces();
+        self.kick(0.5 * dt);
+        match self.divergence() {
+            Some((particle, reason)) => Err(RunOutcome::Diverged { at_step: self.step, particle, reason }),
+            None => Ok(()),
+        }
+    }
+
+    /// Checks the set-up (pair tables, time step) before running, so errors surface as errors.
+    pub fn validate(&mut self) -> Result<()> {
+        self.prepare()
+    }
+
+    /// Runs until simulated time `until`, or until `stop` returns true (checked every step).
+    pub fn run_until(&mut self, until: f64, mut stop: impl FnMut(&World) -> bool) -> RunOutcome {
+        let start = self.step;
+        while self.time + 0.5 * self.time_step() < until {
+            if let Err(out) = self.step() {
+                return out;
+            }
+            if stop(self) {
+                break;
+            }
+        }
+        RunOutcome::Finished { steps: self.step - start }
+    }
+
+    /// Kinetic energy of all bodies, J.
+    pub fn kinetic_energy(&self) -> f64 {
+        self.bodies.kinetic_energy()
+    }
+
+    /// Gravitational potential energy relative to the origin, J.
+    pub fn potential_energy(&self) -> f64 {
+        (0..self.bodies.len()).map(|i| -self.bodies.mass[i] * self.gravity.dot(&self.bodies.position[i])).sum()
+    }
+
+    /// Elastic energy stored in Hertzian normal overlaps, (8/15)E*√R*·δ^{5/2} per contact, J
+    /// (cohesive and tangential energies are not included).
+    pub fn elastic_energy(&self) -> f64 {
+        let nmat = self.materials.len();
+        let s = &self.spheres;
+        let mut e = 0.0;
+        for (k, p) in self.neighbors.pairs.iter().enumerate() {
+            let (i, j) = (p[0] as usize, p[1] as usize);
+            let d = self.pair_out.get(k).map(|o| o.overlap).unwrap_or(0.0);
+            if d > 0.0 {
+                if let Some(c) = self.constants[s.material[i] as usize * nmat + s.material[j] as usize] {
+                    let r = s.radius[i] * s.radius[j] / (s.radius[i] + s.radius[j]);
+                    e += 8.0 / 15.0 * c.e_star * r.sqrt() * d.powf(2.5);
+                }
+            }
+        }
+        for wall in &self.walls {
+            let pose = wall.motion.pose(self.time);
+            for i in 0..s.len() {
+                if let Some(h) = wall.shape.hit(&pose, &s.position[i], s.radius[i], 0.0) {
+                    if let Some(c) = self.constants[s.material[i] as usize * nmat + wall.material as usize] {
+                        e += 8.0 / 15.0 * c.e_star * s.radius[i].sqrt() * h.overlap.max(0.0).powf(2.5);
+                    }
+                }
+            }
+        }
+        e
+    }
+}

@@ -1,0 +1,361 @@
+//! Physics checks against analytic solutions (Chung & Ooi 2011 style single-contact benchmarks),
+//! conservation laws and determinism.
+
+use dem_core::material::{Material, MaterialTable, PairParams, equivalent_youngs, paper_soil, q235_steel};
+use dem_core::math::Vec3;
+use dem_core::wall::{Motion, Wall, WallShape};
+use dem_core::{RunOutcome, World};
+
+const R: f64 = 1e-3;
+
+fn table(e: f64, mu: f64, mu_r: f64, gamma: f64) -> MaterialTable {
+    let mut t = MaterialTable::new(vec![paper_soil(), q235_steel()]).unwrap();
+    let p = PairParams { restitution: e, static_friction: mu, rolling_friction: mu_r, surface_energy: gamma };
+    t.set_pair(0, 0, p).unwrap();
+    t.set_pair(0, 1, p).unwrap();
+    t
+}
+
+fn floor() -> Wall {
+    Wall {
+        name: "floor".into(),
+        shape: WallShape::Plane { point: Vec3::zeros(), normal: Vec3::z() },
+        material: 1,
+        motion: Motion::fixed(),
+    }
+}
+
+fn mass(r: f64) -> f64 {
+    paper_soil().density * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3)
+}
+
+/// 2∫₀¹ dx/√(1 − x^{5/2}): Hertz contact duration in units of δ_max/v₀ (≈ 2.9432).
+fn hertz_duration_constant() -> f64 {
+    // x = 1 − u², dx = −2u du removes the endpoint singularity.
+    let n = 200_000;
+    let mut s = 0.0;
+    for k in 0..n {
+        let u = (k as f64 + 0.5) / n as f64;
+        let x: f64 = 1.0 - u * u;
+        s += 2.0 * u / (1.0 - x.powf(2.5)).sqrt() / n as f64;
+    }
+    2.0 * s
+}
+
+struct Impact {
+    max_overlap: f64,
+    max_force: f64,
+    duration: f64,
+    rebound: f64,
+}
+
+/// Drops a sphere at `v` onto the floor (or onto a second sphere) without gravity and records
+/// the contact.
+fn impact(e: f64, v: f64, pair: bool) -> Impact {
+    let mut w = World::new(table(e, 0.0, 0.0, 0.0), Vec3::zeros());
+    if pair {
+        w.add_sphere(Vec3::new(0.0, 0.0, R + 1e-6), Vec3::new(0.0, 0.0, -v / 2.0), R, 0, 0).unwrap();
+        w.add_sphere(Vec3::new(0.0, 0.0, -R - 1e-6), Vec3::new(0.0, 0.0, v / 2.0), R, 0, 0).unwrap();
+    } else {
+        w.add_sphere(Vec3::new(0.0, 0.0, R + 1e-6), Vec3::new(0.0, 0.0, -v), R, 0, 0).unwrap();
+        w.add_wall(floor()).unwrap();
+    }
+    let dt = w.rayleigh_time_step().unwrap() * 0.005;
+    w.set_time_step(dt).unwrap();
+    let (mut max_overlap, mut max_force, mut t_on, mut t_off) = (0.0f64, 0.0f64, None, None);
+    for _ in 0..400_000 {
+        w.step().unwrap();
+        let z = w.bodies.position[0].z;
+        let overlap = if pair { 2.0 * R - (z - w.bodies.position[1].z) } else { R - z };
+        if overlap > 0.0 {
+            t_on.get_or_insert(w.time);
+            max_overlap = max_overlap.max(overlap);
+            max_force = max_force.max(w.bodies.force[0].z.abs());
+        } else if t_on.is_some() {
+            t_off = Some(w.time);
+            break;
+        }
+    }
+    let vz = if pair { w.bodies.velocity[0].z - w.bodies.velocity[1].z } else { w.bodies.velocity[0].z };
+    Impact { max_overlap, max_force, duration: t_off.unwrap() - t_on.unwrap(), rebound: vz / v }
+}
+
+fn within(what: &str, got: f64, want: f64, rel: f64) {
+    assert!((got - want).abs() <= rel * want.abs(), "{what}: got {got}, theory {want} (tolerance {}%)", rel * 100.0);
+}
+
+#[test]
+fn elastic_normal_impact_matches_hertz_theory_for_sphere_wall_and_sphere_sphere() {
+    let v = 0.5;
+    for pair in [false, true] {
+        let imp = impact(1.0, v, pair);
+        let s = paper_soil();
+        let (e_star, r_star, m_star) = if pair {
+            (equivalent_youngs(&s, &s), R / 2.0, mass(R) / 2.0)
+        } else {
+            (equivalent_youngs(&s, &q235_steel()), R, mass(R))
+        };
+        let k = 4.0 / 3.0 * e_star * r_star.sqrt();
+        let d_max = (5.0 * m_star * v * v / (4.0 * k)).powf(0.4);
+        within("max overlap", imp.max_overlap, d_max, 0.01);
+        within("max force", imp.max_force, k * d_max.powf(1.5), 0.01);
+        within("duration", imp.duration, hertz_duration_constant() * d_max / v, 0.01);
+        within("elastic rebound", imp.rebound, 1.0, 0.01);
+    }
+}
+
+#[test]
+fn rebound_ratio_equals_the_restitution_coefficient() {
+    for e in [0.1, 0.3, 0.5, 0.9] {
+        for pair in [false, true] {
+            let imp = impact(e, 0.3, pair);
+            within(&format!("e = {e}, pair = {pair}"), imp.rebound, e, 0.01);
+        }
+    }
+}
+
+/// A sphere hitting the floor obliquely with little friction slides throughout the contact:
+/// rigid-body impact theory gives Δvₜ = μ(1 + e)vₙ and spin ω = 5μ(1 + e)vₙ/(2R).
+#[test]
+fn oblique_impact_in_gross_sliding_matches_rigid_body_theory() {
+    // A slow normal speed keeps the overlap below 0.5 % of R, so the lever arm of friction (from the
+    // centre to the contact point) is R to that accuracy, as the rigid-body theory assumes.
+    let (e, mu, vn, vt) = (0.5, 0.1, 0.05, 0.2);
+    let mut w = World::new(table(e, mu, 0.0, 0.0), Vec3::zeros());
+    w.add_sphere(Vec3::new(0.0, 0.0, R + 1e-6), Vec3::new(vt, 0.0, -vn), R, 0, 0).unwrap();
+    w.add_wall(floor()).unwrap();
+    w.set_time_step(w.rayleigh_time_step().unwrap() * 0.01).unwrap();
+    let mut touched = false;
+    for _ in 0..200_000 {
+        w.step().unwrap();
+        let in_contact = w.bodies.position[0].z < R;
+        touched |= in_contact;
+        if touched && !in_contact {
+            break;
+        }
+    }
+    let v = w.bodies.velocity[0];
+    let spin = w.bodies.angular_velocity[0];
+    within("normal rebound", v.z, e * vn, 0.02);
+    within("tangential velocity", v.x, vt - mu * (1.0 + e) * vn, 0.02);
+    // Friction on the bottom of a sphere moving +x spins it forward, about +y.
+    within("spin", spin.y, 5.0 * mu * (1.0 + e) * vn / (2.0 * R), 0.02);
+}
+
+/// Two spheres pulled apart slowly: the force follows the JKR law, its largest attraction is
+/// 3πγR*, and the contact breaks at δ_c = −3a_c²/R*.
+#[test]
+fn jkr_approach_and_retract_trace_the_theory() {
+    let gamma = 0.2;
+    let mut w = World::new(table(1.0, 0.0, 0.0, gamma), Vec3::zeros());
+    let d0 = 1e-7;
+    // Heavy bodies of the same size: the contact forces barely change their prescribed motion
+    // (with e = 1 there is no damping, so the mass does not enter the force law).
+    let (m, i) = (1.0, Vec3::repeat(1.0));
+    let ball = [(Vec3::zeros(), R)];
+    let q = dem_core::math::Quat::identity();
+    w.add_body(&ball, m, i, Vec3::new(0.0, 0.0, R - d0 / 2.0), q, Vec3::zeros(), 0, 0).unwrap();
+    w.add_body(&ball, m, i, Vec3::new(0.0, 0.0, -R + d0 / 2.0), q, Vec3::zeros(), 0, 0).unwrap();
+    let s = paper_soil();
+    let e_star = equivalent_youngs(&s, &s);
+    let r_star = R / 2.0;
+    let a_c = (std::f64::consts::PI * gamma * r_star * r_star / (4.0 * e_star)).powf(1.0 / 3.0);
+    let delta_c = -3.0 * a_c * a_c / r_star;
+    let v = 1e-4; // slow: 1e-4 m/s separation, so inertia and damping are negligible
+    let mut fmin = 0.0f64;
+    let mut last_overlap_with_force = 0.0;
+    for _ in 0..200_000 {
+        w.set_velocity(0, Vec3::new(0.0, 0.0, v / 2.0));
+        w.set_velocity(1, Vec3::new(0.0, 0.0, -v / 2.0));
+        w.step().unwrap();
+        let overlap = 2.0 * R - (w.bodies.position[0].z - w.bodies.position[1].z);
+        let f = w.bodies.force[0].z; // positive: repulsion on the upper sphere
+        if f != 0.0 {
+            fmin = fmin.min(f);
+            last_overlap_with_force = overlap;
+        } else if overlap < delta_c {
+            break;
+        }
+    }
+    within("largest attraction", -fmin, 3.0 * std::f64::consts::PI * gamma * r_star, 0.02);
+    within("break-off overlap", last_overlap_with_force, delta_c, 0.02);
+}
+
+/// Rolling on a flat with EDEM type-A rolling friction decelerates at (5/7)·μr·g.
+#[test]
+fn rolling_sphere_decelerates_at_five_sevenths_mu_r_g() {
+    let (mu_r, g, v0) = (0.05, 9.81, 0.2);
+    let mut w = World::new(table(0.5, 0.8, mu_r, 0.0), Vec3::new(0.0, 0.0, -g));
+    w.add_wall(floor()).unwrap();
+    let b = w.add_sphere(Vec3::new(0.0, 0.0, R), Vec3::zeros(), R, 0, 0).unwrap();
+    // Settle on the floor first.
+    w.run_until(0.05, |_| false);
+    w.set_velocity(b, Vec3::new(v0, 0.0, 0.0));
+    w.set_angular_velocity(b, Vec3::new(0.0, v0 / R, 0.0));
+    let t0 = w.time;
+    w.run_until(t0 + 0.02, |_| false);
+    let x0 = w.bodies.velocity[b].x;
+    let ta = w.time;
+    w.run_until(ta + 0.05, |_| false);
+    let decel = (x0 - w.bodies.velocity[b].x) / (w.time - ta);
+    within("deceleration", decel, 5.0 / 7.0 * mu_r * g, 0.03);
+}
+
+fn incline(theta_deg: f64, mu_r: f64) -> (f64, f64) {
+    let g = 9.81;
+    let th = theta_deg.to_radians();
+    // Tilt gravity instead of the plane: same physics, and the floor stays the analytic z = 0 plane.
+    let mut w = World::new(table(0.3, 1.0, mu_r, 0.0), Vec3::new(g * th.sin(), 0.0, -g * th.cos()));
+    w.add_wall(floor()).unwrap();
+    let b = w.add_sphere(Vec3::new(0.0, 0.0, R), Vec3::zeros(), R, 0, 0).unwrap();
+    w.run_until(0.1, |_| false);
+    let x0 = w.bodies.position[b].x;
+    let v0 = w.bodies.velocity[b].x;
+    w.run_until(0.3, |_| false);
+    (w.bodies.position[b].x - x0, (w.bodies.velocity[b].x - v0) / 0.2)
+}
+
+#[test]
+fn sphere_on_an_incline_rests_below_atan_mu_r_and_rolls_above() {
+    let mu_r = 0.1; // atan(0.1) = 5.71°
+    let (dx, _) = incline(4.0, mu_r);
+    // At rest up to a creep of a few micrometres (below 1% of the radius in 0.2 s), against 10 mm
+    // of rolling above the angle.
+    assert!(dx.abs() < 1e-5, "rolled {dx} m below the rolling-friction angle");
+    let (dx, a) = incline(10.0, mu_r);
+    assert!(dx > 1e-3, "did not roll above the rolling-friction angle: {dx}");
+    let th = 10f64.to_radians();
+    within("rolling acceleration", a, 5.0 / 7.0 * 9.81 * (th.sin() - mu_r * th.cos()), 0.03);
+}
+
+#[test]
+fn free_fall_is_exact_for_velocity_verlet() {
+    let mut w = World::new(table(0.5, 0.5, 0.0, 0.0), Vec3::new(0.0, 0.0, -9.81));
+    w.add_sphere(Vec3::new(0.0, 0.0, 1.0), Vec3::zeros(), R, 0, 0).unwrap();
+    w.run_until(0.1, |_| false);
+    let t = w.time;
+    assert!((w.bodies.position[0].z - (1.0 - 0.5 * 9.81 * t * t)).abs() < 1e-9);
+    assert!((w.bodies.velocity[0].z + 9.81 * t).abs() < 1e-9);
+}
+
+fn gas(seed: u64, e: f64, mu: f64, walls: bool) -> World {
+    let mut w = World::new(table(e, mu, 0.02, 0.0), Vec3::zeros());
+    let mut s = seed;
+    let mut rnd = || {
+        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    let n = 6;
+    for k in 0..n * n * n {
+        let (x, y, z) = ((k % n) as f64, ((k / n) % n) as f64, (k / (n * n)) as f64);
+        let p = Vec3::new(x, y, z) * 2.6 * R + Vec3::repeat(2.0 * R);
+        let r = R * (0.8 + 0.2 * (rnd() + 0.5));
+        w.add_sphere(p, Vec3::new(rnd(), rnd(), rnd()) * 0.5, r, 0, 0).unwrap();
+    }
+    if walls {
+        let l = 2.6 * R * n as f64 + 2.0 * R;
+        for (point, normal) in [
+            (Vec3::zeros(), Vec3::x()),
+            (Vec3::zeros(), Vec3::y()),
+            (Vec3::zeros(), Vec3::z()),
+            (Vec3::repeat(l), -Vec3::x()),
+            (Vec3::repeat(l), -Vec3::y()),
+            (Vec3::repeat(l), -Vec3::z()),
+        ] {
+            w.add_wall(Wall {
+                name: "box".into(),
+                shape: WallShape::Plane { point, normal },
+                material: 1,
+                motion: Motion::fixed(),
+            })
+            .unwrap();
+        }
+    }
+    w
+}
+
+fn momentum(w: &World) -> Vec3 {
+    (0..w.bodies.len()).map(|i| w.bodies.velocity[i] * w.bodies.mass[i]).sum()
+}
+
+#[test]
+fn momentum_is_conserved_without_walls() {
+    let mut w = gas(3, 0.5, 0.5, false);
+    let p0 = momentum(&w);
+    w.run_until(0.01, |_| false);
+    assert!(w.contact_count() > 0 || w.step > 0);
+    let scale: f64 = (0..w.bodies.len()).map(|i| w.bodies.mass[i] * 0.5).sum();
+    assert!((momentum(&w) - p0).norm() < 1e-12 * scale, "{:?} vs {:?}", momentum(&w), p0);
+}
+
+#[test]
+fn energy_is_conserved_when_elastic_and_frictionless_and_never_grows_with_damping() {
+    let mut w = gas(7, 1.0, 0.0, true);
+    w.set_time_step(0.05 * w.rayleigh_time_step().unwrap()).unwrap();
+    let total = |w: &World| w.kinetic_energy() + w.elastic_energy();
+    w.validate().unwrap();
+    let e0 = total(&w);
+    let mut collisions = 0;
+    for _ in 0..40 {
+        w.run_until(w.time + 2e-4, |_| false);
+        collisions += w.contact_count();
+        assert!((total(&w) - e0).abs() < 0.005 * e0, "energy drifted: {} vs {e0}", total(&w));
+    }
+    assert!(collisions > 0, "no collisions happened: the test would prove nothing");
+
+    let mut w = gas(7, 0.4, 0.5, true);
+    w.validate().unwrap();
+    let mut last = total(&w);
+    for _ in 0..50 {
+        w.run_until(w.time + 2e-4, |_| false);
+        let now = total(&w);
+        assert!(now <= last * (1.0 + 1e-3), "energy grew from {last} to {now}");
+        last = now;
+    }
+    assert!(last < 0.9 * (gas(7, 0.4, 0.5, true).kinetic_energy()), "damping dissipated nothing");
+}
+
+fn poured(threads: usize) -> Vec<Vec3> {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    pool.install(|| {
+        let mut w = gas(11, 0.3, 0.6, true);
+        w.gravity = Vec3::new(0.0, 0.0, -9.81);
+        w.run_until(0.02, |_| false);
+        w.bodies.position.clone()
+    })
+}
+
+#[test]
+fn results_are_bit_identical_for_one_and_two_threads() {
+    let one = poured(1);
+    let two = poured(2);
+    assert!(one.iter().zip(&two).all(|(a, b)| a.x.to_bits() == b.x.to_bits()
+        && a.y.to_bits() == b.y.to_bits()
+        && a.z.to_bits() == b.z.to_bits()));
+    assert_eq!(one, poured(1), "the same run twice");
+}
+
+#[test]
+fn a_time_step_above_the_rayleigh_estimate_is_refused() {
+    let mut w = World::new(table(0.5, 0.5, 0.0, 0.0), Vec3::zeros());
+    w.add_sphere(Vec3::zeros(), Vec3::zeros(), R, 0, 0).unwrap();
+    let r = w.rayleigh_time_step().unwrap();
+    let e = w.set_time_step(1.5 * r).unwrap_err().to_string();
+    assert!(e.contains("exceeds the Rayleigh time step"), "{e}");
+}
+
+#[test]
+fn a_blown_up_run_reports_diverged_with_the_step_and_particle() {
+    let mut w = World::new(table(0.5, 0.5, 0.0, 0.0), Vec3::zeros());
+    w.add_sphere(Vec3::zeros(), Vec3::zeros(), R, 0, 0).unwrap();
+    w.add_sphere(Vec3::new(0.3 * R, 0.0, 0.0), Vec3::zeros(), R, 0, 0).unwrap();
+    match w.run_until(1.0, |_| false) {
+        RunOutcome::Diverged { at_step, particle, reason } => {
+            assert_eq!(at_step, 1);
+            assert_eq!(particle, 0);
+            assert!(reason.contains("overlap"), "{reason}");
+        }
+        other => panic!("expected divergence, got {other:?}"),
+    }
+    let _ = Material::new("x", 1.0, 1.0, 0.2);
+}
