@@ -23,6 +23,8 @@ enum Command {
     Fit(cmd::fit::FitArgs),
     /// Find factor settings that hit measured targets (Derringer–Suich desirability).
     Optimize(cmd::optimize::OptimizeArgs),
+    /// Time the DEM engine on the peer benchmark (poured pile in a lifted cylinder).
+    Bench(cmd::bench::BenchArgs),
 }
 
 fn main() -> ExitCode {
@@ -31,6 +33,7 @@ fn main() -> ExitCode {
         Command::Design(args) => cmd::design::run(args),
         Command::Fit(args) => cmd::fit::run(args),
         Command::Optimize(args) => cmd::optimize::run(args),
+        Command::Bench(args) => cmd::bench::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

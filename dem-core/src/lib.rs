@@ -5,6 +5,7 @@
 //! bit for bit. This crate has no async runtime and no HTTP: the worker drives it on its own
 //! thread pool.
 
+pub mod bench;
 pub mod clump;
 pub mod contact;
 pub mod error;

@@ -48,13 +48,21 @@ impl Bodies {
     }
 
     /// Angular velocity from angular momentum: ω = R·I⁻¹·Rᵀ·L.
+    #[inline]
     pub fn omega_from_momentum(q: &Quat, inertia: &Vec3, l: &Vec3) -> Vec3 {
+        // Spheres (and other isotropic bodies) need no rotation to the body frame.
+        if inertia.x == inertia.y && inertia.y == inertia.z {
+            return l / inertia.x;
+        }
         let lb = q.inverse_transform_vector(l);
         q.transform_vector(&Vec3::new(lb.x / inertia.x, lb.y / inertia.y, lb.z / inertia.z))
     }
 
     /// Angular momentum from angular velocity: L = R·I·Rᵀ·ω.
     pub fn momentum_from_omega(q: &Quat, inertia: &Vec3, w: &Vec3) -> Vec3 {
+        if inertia.x == inertia.y && inertia.y == inertia.z {
+            return w * inertia.x;
+        }
         let wb = q.inverse_transform_vector(w);
         q.transform_vector(&Vec3::new(wb.x * inertia.x, wb.y * inertia.y, wb.z * inertia.z))
     }

@@ -17,6 +17,11 @@ use crate::timestep::{DEFAULT_FRACTION, rayleigh};
 use crate::wall::{Pose, Wall};
 use rayon::prelude::*;
 
+/// Verlet skin as a fraction of the smallest sphere radius. A wider skin means fewer list builds
+/// and more listed pairs that are not touching; a quarter radius balances the two for packed beds
+/// and fast pours alike (LIGGGHTS users typically take 0.1–0.5 R).
+pub const SKIN_FRACTION: f64 = 0.25;
+
 /// The contact of one sphere with one wall feature, kept from step to step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct WallContact {
@@ -66,6 +71,8 @@ pub struct World {
     /// Torque on each wall about its current pivot this step, N·m.
     pub wall_torque: Vec<Vec3>,
     neighbors: NeighborList,
+    /// Largest JKR break-off gap of any sphere with each wall, m: the wall's detection range.
+    wall_range: Vec<f64>,
     pair_out: Vec<PairOut>,
     sphere_force: Vec<Vec3>,
     sphere_torque: Vec<Vec3>,
@@ -95,6 +102,7 @@ impl World {
             wall_force: Vec::new(),
             wall_torque: Vec::new(),
             neighbors: NeighborList::new(0.0),
+            wall_range: Vec::new(),
             pair_out: Vec::new(),
             sphere_force: Vec::new(),
             sphere_torque: Vec::new(),
@@ -202,6 +210,23 @@ impl World {
         Ok(id)
     }
 
+    /// Adds a rigid clump of the material's density: the template is moved to its centre of mass
+    /// and principal axes, and `position` and `orientation` place that frame in the world.
+    pub fn add_clump(
+        &mut self,
+        template: &crate::clump::ClumpTemplate,
+        position: Vec3,
+        orientation: Quat,
+        velocity: Vec3,
+        material: usize,
+        tag: u32,
+    ) -> Result<usize> {
+        self.check_material(material)?;
+        let t = template.normalised();
+        let props = t.mass_properties(self.materials.material(material).density)?;
+        self.add_body(t.spheres(), props.mass, props.inertia_principal, position, orientation, velocity, material, tag)
+    }
+
     /// Sets a body's angular velocity (world frame), rad/s.
     pub fn set_angular_velocity(&mut self, body: usize, w: Vec3) {
         let b = &mut self.bodies;
@@ -253,6 +278,11 @@ impl World {
         self.dt.or_else(|| self.rayleigh_time_step().map(|r| DEFAULT_FRACTION * r)).unwrap_or(1e-5)
     }
 
+    /// How many times the neighbour list has been built.
+    pub fn neighbor_builds(&self) -> u64 {
+        self.neighbors.builds
+    }
+
     /// Number of active contacts (pairs and walls).
     pub fn contact_count(&self) -> usize {
         self.neighbors.state.iter().filter(|s| s.formed).count()
@@ -289,7 +319,19 @@ impl World {
         let r_min = self.spheres.radius.iter().copied().fold(f64::INFINITY, f64::min);
         let r_max = self.spheres.radius.iter().copied().fold(0.0, f64::max);
         let gap = self.constants.iter().flatten().map(|c| -c.breakoff_overlap(r_max)).fold(0.0, f64::max);
-        self.neighbors = NeighborList::new((0.1 * r_min).max(2.5 * gap));
+        self.neighbors = NeighborList::new((SKIN_FRACTION * r_min).max(2.5 * gap));
+        // The break-off gap grows with R*^⅓: the largest sphere bounds it for every sphere.
+        self.wall_range = self
+            .walls
+            .iter()
+            .map(|w| {
+                (0..n)
+                    .filter(|&m| used[m])
+                    .filter_map(|m| self.constants[m * n + w.material as usize])
+                    .map(|c| -c.breakoff_overlap(r_max))
+                    .fold(0.0, f64::max)
+            })
+            .collect();
         self.pair_out.clear();
         self.prepared = true;
         self.compute_forces();
@@ -362,7 +404,9 @@ impl World {
             });
 
         let poses: Vec<Pose> = self.walls.iter().map(|w| w.motion.pose(self.time)).collect();
+        let placed: Vec<crate::wall::Placed> = self.walls.iter().zip(&poses).map(|(w, p)| w.shape.placed(p)).collect();
         let walls = &self.walls;
+        let wall_range = &self.wall_range;
         let (pairs_out, nl) = (&self.pair_out, &self.neighbors);
         self.sphere_force.resize(spheres.len(), Vec3::zeros());
         self.sphere_torque.resize(spheres.len(), Vec3::zeros());
@@ -399,9 +443,8 @@ impl World {
                 let b = spheres.body[s] as usize;
                 let mat = spheres.material[s] as usize;
                 for (w, wall) in walls.iter().enumerate() {
+                    let Some(hit) = placed[w].hit(&x, rad, wall_range[w]) else { continue };
                     let Some(c) = constants[mat * nmat + wall.material as usize] else { continue };
-                    let range = -c.breakoff_overlap(rad);
-                    let Some(hit) = wall.shape.hit(&poses[w], &x, rad, range.max(0.0)) else { continue };
                     let idx = match contacts.iter().position(|k| k.wall == w as u16 && k.key == hit.key) {
                         Some(i) => i,
                         None => {
@@ -517,7 +560,11 @@ impl World {
             .into_par_iter()
             .for_each(|(x, q, w, v, l, inertia)| {
                 *x += v * dt;
-                *q = Quat::from_scaled_axis(*w * dt) * *q;
+                // q̇ = ½(0, ω)⊗q, one step and renormalised: no trigonometry per body and step.
+                let h = 0.5 * dt;
+                let qi = q.into_inner();
+                let dq = nalgebra::Quaternion::new(0.0, w.x * h, w.y * h, w.z * h) * qi;
+                *q = Quat::new_normalize(qi + dq);
                 *w = Bodies::omega_from_momentum(q, inertia, l);
             });
     }

@@ -359,3 +359,44 @@ fn a_blown_up_run_reports_diverged_with_the_step_and_particle() {
     }
     let _ = Material::new("x", 1.0, 1.0, 0.2);
 }
+
+/// A flat rigid clump (3×3 spheres) on a plate tilting slowly about a horizontal axis starts to
+/// slide at atan(μs): the slide is detected from the clump's displacement relative to the plate.
+#[test]
+fn flat_clump_on_a_tilting_plate_slides_at_atan_mu_s() {
+    use dem_core::clump::ClumpTemplate;
+    let mu = 0.4;
+    let r = 2e-3;
+    let mut t = MaterialTable::new(vec![paper_soil(), q235_steel()]).unwrap();
+    t.set_pair(0, 0, PairParams { restitution: 0.3, static_friction: 0.6, rolling_friction: 0.1, surface_energy: 0.0 })
+        .unwrap();
+    t.set_pair(0, 1, PairParams { restitution: 0.3, static_friction: mu, rolling_friction: 0.1, surface_energy: 0.0 })
+        .unwrap();
+    let mut w = World::new(t, Vec3::new(0.0, 0.0, -9.81));
+    let spheres: Vec<(Vec3, f64)> =
+        (0..9).map(|k| (Vec3::new((k % 3) as f64 - 1.0, (k / 3) as f64 - 1.0, 0.0) * 1.8 * r, r)).collect();
+    let tile = ClumpTemplate::new("tile", spheres).unwrap();
+    let b = w.add_clump(&tile, Vec3::new(0.0, 0.0, r), dem_core::math::Quat::identity(), Vec3::zeros(), 0, 0).unwrap();
+    // 5°/s after 0.2 s of settling. Once slip starts the clump accelerates from rest as the tilt
+    // grows, so a displacement threshold x is crossed after Δθ ≈ ω·(6x/(gω(cos θ + μ sin θ)))^⅓:
+    // 0.34° for x = 0.05 mm (far above the micrometre creep of the tangential springs).
+    let (settle, rate) = (0.2, 5f64.to_radians());
+    let motion = Motion { angular_velocity: Vec3::new(0.0, rate, 0.0), start: settle, ..Motion::fixed() };
+    let plate = WallShape::Rectangle { centre: Vec3::zeros(), half_u: Vec3::x() * 0.05, half_v: Vec3::y() * 0.05 };
+    w.add_wall(Wall { name: "plate".into(), shape: plate, material: 1, motion }).unwrap();
+    w.run_until(settle, |_| false);
+    let local0 = motion.pose(w.time).unapply(&w.bodies.position[b]);
+    let mut angle = None;
+    w.run_until(settle + 6.0, |w| {
+        let local = motion.pose(w.time).unapply(&w.bodies.position[b]);
+        if (local - local0).norm() > 0.05e-3 {
+            angle = Some((w.time - settle) * rate);
+            true
+        } else {
+            false
+        }
+    });
+    let got = angle.expect("never slid").to_degrees();
+    let want = mu.atan().to_degrees();
+    assert!((got - want).abs() < 0.5, "slid at {got:.2}°, atan(μs) = {want:.2}°");
+}

@@ -1,5 +1,6 @@
 //! One module per subcommand.
 
+pub mod bench;
 pub mod design;
 pub mod fit;
 pub mod optimize;

@@ -72,6 +72,8 @@ pub struct ContactState {
     pub tangential: Vec3,
     /// Contact radius of the last step, m (warm start of the JKR solve).
     pub contact_radius: f64,
+    /// The overlap below which this contact breaks, m (≤ 0), fixed when it forms.
+    pub breakoff: f64,
     /// The contact has formed (touched) and not yet broken.
     pub formed: bool,
 }
@@ -101,8 +103,8 @@ pub fn contact_force(c: &PairConstants, inp: &ContactInput, state: &mut ContactS
         if delta < 0.0 {
             return None;
         }
-        *state = ContactState { formed: true, ..ContactState::default() };
-    } else if delta < c.breakoff_overlap(inp.r_star) {
+        *state = ContactState { formed: true, breakoff: c.breakoff_overlap(inp.r_star), ..ContactState::default() };
+    } else if delta < state.breakoff {
         *state = ContactState::default();
         return None;
     }

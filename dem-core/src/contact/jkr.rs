@@ -23,17 +23,21 @@ pub fn contact_radius(delta: f64, r_star: f64, e_star: f64, gamma: f64, warm: f6
     let c = (4.0 * std::f64::consts::PI * gamma / e_star).sqrt();
     let f = |s: f64| s.powi(4) / r_star - c * s - delta;
     // An upper bound of the root: s⁴/R = δ + cs ≤ 2·max(δ, cs).
-    let cold = (2.0 * r_star * delta.max(0.0)).powf(0.25).max((2.0 * c * r_star).powf(1.0 / 3.0));
+    let cold = (2.0 * r_star * delta.max(0.0)).sqrt().sqrt().max((2.0 * c * r_star).cbrt());
+    // The previous step's radius is an excellent start. Left of the root (the overlap grew), one
+    // Newton step of a convex function lands to its right, from where the iterates converge
+    // monotonically; only a start at or left of the turning point (f' ≤ 0) needs the cold bound.
     let ws = warm.max(0.0).sqrt();
-    let mut s = if ws > 0.0 && f(ws) >= 0.0 { ws } else { cold };
-    let s_c = (c * r_star / 4.0).powf(1.0 / 3.0); // where f'(s) = 0: the break-off point
+    let mut s = if ws > 0.0 && 4.0 * ws.powi(3) / r_star > c { ws } else { cold };
+    // Started to the right of the root of a convex increasing function, Newton's iterates decrease
+    // monotonically to the root and never cross it, so no clamp at the turning point is needed.
     for _ in 0..60 {
         let fs = f(s);
         let d = 4.0 * s.powi(3) / r_star - c;
         if d <= 0.0 {
             break;
         }
-        let next = (s - fs / d).max(s_c);
+        let next = s - fs / d;
         if (s - next).abs() <= 1e-15 * s {
             s = next;
             break;
@@ -44,8 +48,10 @@ pub fn contact_radius(delta: f64, r_star: f64, e_star: f64, gamma: f64, warm: f6
 }
 
 /// The JKR normal force at contact radius `a`, N, positive when repulsive.
+#[inline]
 pub fn force(a: f64, r_star: f64, e_star: f64, gamma: f64) -> f64 {
-    4.0 * e_star * a.powi(3) / (3.0 * r_star) - 4.0 * (std::f64::consts::PI * gamma * e_star).sqrt() * a.powf(1.5)
+    let a32 = a * a.sqrt();
+    4.0 * e_star * a32 * a32 / (3.0 * r_star) - 4.0 * (std::f64::consts::PI * gamma * e_star).sqrt() * a32
 }
 
 /// Overlap below which a formed contact breaks, m (≤ 0; 0 without cohesion).
@@ -53,7 +59,7 @@ pub fn breakoff_overlap(r_star: f64, e_star: f64, gamma: f64) -> f64 {
     if gamma <= 0.0 {
         return 0.0;
     }
-    let a_c = (std::f64::consts::PI * gamma * r_star * r_star / (4.0 * e_star)).powf(1.0 / 3.0);
+    let a_c = (std::f64::consts::PI * gamma * r_star * r_star / (4.0 * e_star)).cbrt();
     -3.0 * a_c * a_c / r_star
 }
 

@@ -3,7 +3,7 @@
 
 pub mod motion;
 
-use crate::math::{Vec3, unit};
+use crate::math::Vec3;
 pub use motion::{Motion, Pose};
 use serde::{Deserialize, Serialize};
 
@@ -66,50 +66,89 @@ pub struct WallHit {
     pub overlap: f64,
 }
 
+/// A wall shape placed in the world at one time: the same geometry with world coordinates, so
+/// that each sphere's contact test needs no transforms.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Placed {
+    /// One-sided plane.
+    Plane { point: Vec3, normal: Vec3 },
+    /// Two-sided rectangle: centre, unit axes, half-lengths, unit normal.
+    Rectangle { centre: Vec3, u: Vec3, v: Vec3, lu: f64, lv: f64, normal: Vec3 },
+    /// Open cylinder: lower-rim centre, unit axis, radius, height.
+    Cylinder { base: Vec3, axis: Vec3, radius: f64, height: f64 },
+}
+
 impl WallShape {
-    /// The closest point of the wall to world point `c` at `pose`, and the normal from it to `c`
-    /// (with a fallback normal when `c` lies exactly on the wall).
-    fn closest(&self, pose: &Pose, c: &Vec3) -> Option<(Vec3, Vec3)> {
-        let local = pose.unapply(c);
-        let (q, fallback) = match self {
-            WallShape::Plane { point, normal } => {
-                let d = (local - point).dot(normal);
-                if d < 0.0 {
-                    return None; // behind a one-sided plane: never pulled through
-                }
-                (local - normal * d, *normal)
-            }
+    /// The shape at `pose`.
+    pub fn placed(&self, pose: &Pose) -> Placed {
+        let rot = |v: &Vec3| pose.rotation.transform_vector(v);
+        match self {
+            WallShape::Plane { point, normal } => Placed::Plane { point: pose.apply(point), normal: rot(normal) },
             WallShape::Rectangle { centre, half_u, half_v } => {
-                let r = local - centre;
                 let (lu, lv) = (half_u.norm(), half_v.norm());
-                let (u, v) = (half_u / lu, half_v / lv);
-                let a = r.dot(&u).clamp(-lu, lu);
-                let b = r.dot(&v).clamp(-lv, lv);
-                let n = u.cross(&v);
-                let side = if r.dot(&n) >= 0.0 { n } else { -n };
-                (centre + u * a + v * b, side)
+                let (u, v) = (rot(&(half_u / lu)), rot(&(half_v / lv)));
+                Placed::Rectangle { centre: pose.apply(centre), u, v, lu, lv, normal: u.cross(&v) }
             }
             WallShape::Cylinder { base, axis, radius, height } => {
-                let r = local - base;
-                let h = r.dot(axis);
-                let radial = r - axis * h;
-                let dir = unit(&radial)?; // on the axis: equidistant from the whole shell
-                let q = base + axis * h.clamp(0.0, *height) + dir * *radius;
-                let inward = if radial.norm() <= *radius { -dir } else { dir };
-                (q, inward)
+                Placed::Cylinder { base: pose.apply(base), axis: rot(axis), radius: *radius, height: *height }
             }
-        };
-        let qw = pose.apply(&q);
-        let n = unit(&(c - qw)).unwrap_or_else(|| pose.rotation.transform_vector(&fallback));
-        Some((qw, n))
+        }
     }
 
-    /// The contact of a sphere (centre `c`, radius `r`) when its gap is below `range`.
+    /// The contact of a sphere (centre `c`, radius `r`) with the wall at `pose` when its gap is
+    /// below `range`.
     pub fn hit(&self, pose: &Pose, c: &Vec3, r: f64, range: f64) -> Option<WallHit> {
-        let (q, n) = self.closest(pose, c)?;
-        let dist = (c - q).norm();
+        self.placed(pose).hit(c, r, range)
+    }
+}
+
+impl Placed {
+    /// The contact of a sphere (centre `c`, radius `r`) when its gap is below `range`.
+    #[inline]
+    pub fn hit(&self, c: &Vec3, r: f64, range: f64) -> Option<WallHit> {
+        let reach = r + range;
+        let (q, fallback) = match self {
+            Placed::Plane { point, normal } => {
+                let d = (c - point).dot(normal);
+                if !(0.0..reach).contains(&d) {
+                    return None; // too far, or behind a one-sided plane (never pulled through)
+                }
+                return Some(WallHit { key: 0, point: c - normal * d, normal: *normal, overlap: r - d });
+            }
+            Placed::Rectangle { centre, u, v, lu, lv, normal } => {
+                let rel = c - centre;
+                let h = rel.dot(normal);
+                if h.abs() >= reach {
+                    return None;
+                }
+                let a = rel.dot(u).clamp(-lu, *lu);
+                let b = rel.dot(v).clamp(-lv, *lv);
+                (centre + u * a + v * b, if h >= 0.0 { *normal } else { -normal })
+            }
+            Placed::Cylinder { base, axis, radius, height } => {
+                let rel = c - base;
+                let h = rel.dot(axis);
+                if h < -reach || h > height + reach {
+                    return None;
+                }
+                let radial = rel - axis * h;
+                let rho = radial.norm();
+                if (rho - radius).abs() >= reach || rho == 0.0 {
+                    return None; // far from the shell (or on the axis, equidistant from all of it)
+                }
+                let dir = radial / rho;
+                let q = base + axis * h.clamp(0.0, *height) + dir * *radius;
+                (q, if rho <= *radius { -dir } else { dir })
+            }
+        };
+        let gap = c - q;
+        let dist = gap.norm();
         let overlap = r - dist;
-        (overlap > -range).then_some(WallHit { key: 0, point: q, normal: n, overlap })
+        if overlap <= -range {
+            return None;
+        }
+        let n = if dist > 0.0 { gap / dist } else { fallback };
+        Some(WallHit { key: 0, point: q, normal: n, overlap })
     }
 }
 
