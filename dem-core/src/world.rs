@@ -16,6 +16,7 @@ use crate::particle::{Bodies, Spheres};
 use crate::timestep::{DEFAULT_FRACTION, rayleigh};
 use crate::wall::{Pose, Wall};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Verlet skin as a fraction of the smallest sphere radius. A wider skin means fewer list builds
 /// and more listed pairs that are not touching; a quarter radius balances the two for packed beds
@@ -51,7 +52,7 @@ struct WallPush {
 }
 
 /// A complete DEM system.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct World {
     materials: MaterialTable,
     /// Pair constants, n×n by material index (`None` where the pair is not set).
@@ -85,6 +86,36 @@ pub struct World {
     /// Steps taken.
     pub step: u64,
     prepared: bool,
+    alarm: AtomicBool,
+}
+
+impl Clone for World {
+    fn clone(&self) -> Self {
+        World {
+            materials: self.materials.clone(),
+            constants: self.constants.clone(),
+            bodies: self.bodies.clone(),
+            spheres: self.spheres.clone(),
+            body_spheres: self.body_spheres.clone(),
+            walls: self.walls.clone(),
+            wall_contacts: self.wall_contacts.clone(),
+            wall_push: self.wall_push.clone(),
+            wall_force: self.wall_force.clone(),
+            wall_torque: self.wall_torque.clone(),
+            neighbors: self.neighbors.clone(),
+            wall_range: self.wall_range.clone(),
+            pair_out: self.pair_out.clone(),
+            sphere_force: self.sphere_force.clone(),
+            sphere_torque: self.sphere_torque.clone(),
+            sphere_roll: self.sphere_roll.clone(),
+            gravity: self.gravity,
+            dt: self.dt,
+            time: self.time,
+            step: self.step,
+            prepared: self.prepared,
+            alarm: AtomicBool::new(self.alarm.load(Ordering::Relaxed)),
+        }
+    }
 }
 
 impl World {
@@ -112,6 +143,7 @@ impl World {
             time: 0.0,
             step: 0,
             prepared: false,
+            alarm: AtomicBool::new(false),
         }
     }
 
@@ -264,10 +296,10 @@ impl World {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(DemError::invalid("dt", format!("must be positive, got {dt}")));
         }
-        if let Some(r) = self.rayleigh_time_step() {
-            if dt > r {
-                return Err(DemError::TimeStep { dt, rayleigh: r, suggested: DEFAULT_FRACTION * r });
-            }
+        if let Some(r) = self.rayleigh_time_step()
+            && dt > r
+        {
+            return Err(DemError::TimeStep { dt, rayleigh: r, suggested: DEFAULT_FRACTION * r });
         }
         self.dt = Some(dt);
         Ok(())
@@ -300,7 +332,7 @@ impl World {
         let wall_mats: Vec<usize> = self.walls.iter().map(|w| w.material as usize).collect();
         for i in 0..n {
             for j in 0..n {
-                let needed = (used[i] && used[j]) || (used[i] && wall_mats.contains(&j));
+                let needed = used[i] && (used[j] || wall_mats.contains(&j));
                 match self.materials.pair(i, j) {
                     Ok(p) => {
                         self.constants[i * n + j] =
@@ -357,6 +389,9 @@ impl World {
         let nmat = self.materials.len();
         let (bodies, spheres, constants) = (&self.bodies, &self.spheres, &self.constants);
         self.pair_out.resize(self.neighbors.pairs.len(), PairOut::default());
+        // Set when some pair overlaps by more than half a radius; only then does `divergence` scan.
+        // A flag, not a sum: which particle is reported is still decided by an ordered scan.
+        let alarm = &self.alarm;
         self.neighbors
             .pairs
             .par_iter()
@@ -376,6 +411,9 @@ impl World {
                 };
                 let dist = dist2.sqrt();
                 let overlap = ri + rj - dist;
+                if overlap > 0.5 * ri.min(rj) {
+                    alarm.store(true, Ordering::Relaxed);
+                }
                 let n = if dist > 0.0 { d / dist } else { Vec3::z() };
                 let (bi, bj) = (spheres.body[i] as usize, spheres.body[j] as usize);
                 let point = spheres.position[i] - n * (ri - 0.5 * overlap);
@@ -530,16 +568,16 @@ impl World {
             .for_each(|(v, l, w, f, t, roll, m, inertia, q)| {
                 *v += f * (h / m);
                 let mut l_new = *l + t * h;
-                if *roll > 0.0 {
-                    if let Some(w_hat) = unit(w) {
-                        let w_free = Bodies::omega_from_momentum(q, inertia, &l_new);
-                        let dl = -w_hat * (roll * h);
-                        let dw = Bodies::omega_from_momentum(q, inertia, &dl);
-                        let along = w_free.dot(&w_hat).max(0.0);
-                        let brake = -dw.dot(&w_hat);
-                        let s = if brake > along { along / brake } else { 1.0 };
-                        l_new += dl * s;
-                    }
+                if *roll > 0.0
+                    && let Some(w_hat) = unit(w)
+                {
+                    let w_free = Bodies::omega_from_momentum(q, inertia, &l_new);
+                    let dl = -w_hat * (roll * h);
+                    let dw = Bodies::omega_from_momentum(q, inertia, &dl);
+                    let along = w_free.dot(&w_hat).max(0.0);
+                    let brake = -dw.dot(&w_hat);
+                    let s = if brake > along { along / brake } else { 1.0 };
+                    l_new += dl * s;
                 }
                 *l = l_new;
                 *w = Bodies::omega_from_momentum(q, inertia, l);
@@ -573,6 +611,11 @@ impl World {
     /// smaller radius.
     fn divergence(&self) -> Option<(usize, String)> {
         let b = &self.bodies;
+        if !self.alarm.load(Ordering::Relaxed)
+            && b.velocity.par_iter().zip(b.angular_velocity.par_iter()).all(|(v, w)| (v.sum() + w.sum()).is_finite())
+        {
+            return None;
+        }
         if let Some(i) = (0..b.len()).into_par_iter().find_first(|&i| {
             !(b.position[i].iter().all(|v| v.is_finite())
                 && b.velocity[i].iter().all(|v| v.is_finite())
@@ -658,20 +701,20 @@ impl World {
         for (k, p) in self.neighbors.pairs.iter().enumerate() {
             let (i, j) = (p[0] as usize, p[1] as usize);
             let d = self.pair_out.get(k).map(|o| o.overlap).unwrap_or(0.0);
-            if d > 0.0 {
-                if let Some(c) = self.constants[s.material[i] as usize * nmat + s.material[j] as usize] {
-                    let r = s.radius[i] * s.radius[j] / (s.radius[i] + s.radius[j]);
-                    e += 8.0 / 15.0 * c.e_star * r.sqrt() * d.powf(2.5);
-                }
+            if d > 0.0
+                && let Some(c) = self.constants[s.material[i] as usize * nmat + s.material[j] as usize]
+            {
+                let r = s.radius[i] * s.radius[j] / (s.radius[i] + s.radius[j]);
+                e += 8.0 / 15.0 * c.e_star * r.sqrt() * d.powf(2.5);
             }
         }
         for wall in &self.walls {
             let pose = wall.motion.pose(self.time);
             for i in 0..s.len() {
-                if let Some(h) = wall.shape.hit(&pose, &s.position[i], s.radius[i], 0.0) {
-                    if let Some(c) = self.constants[s.material[i] as usize * nmat + wall.material as usize] {
-                        e += 8.0 / 15.0 * c.e_star * s.radius[i].sqrt() * h.overlap.max(0.0).powf(2.5);
-                    }
+                if let Some(h) = wall.shape.hit(&pose, &s.position[i], s.radius[i], 0.0)
+                    && let Some(c) = self.constants[s.material[i] as usize * nmat + wall.material as usize]
+                {
+                    e += 8.0 / 15.0 * c.e_star * s.radius[i].sqrt() * h.overlap.max(0.0).powf(2.5);
                 }
             }
         }
