@@ -27,6 +27,8 @@ pub struct PairConstants {
     pub rolling_friction: f64,
     /// JKR surface energy γ, J/m².
     pub surface_energy: f64,
+    /// √(4πγ/E*), the constant of the JKR overlap law; 0 without cohesion.
+    pub adhesion: f64,
 }
 
 impl PairConstants {
@@ -39,6 +41,7 @@ impl PairConstants {
             static_friction: p.static_friction,
             rolling_friction: p.rolling_friction,
             surface_energy: p.surface_energy,
+            adhesion: jkr::adhesion_constant(equivalent_youngs(a, b), p.surface_energy),
         }
     }
 
@@ -108,7 +111,11 @@ pub fn contact_force(c: &PairConstants, inp: &ContactInput, state: &mut ContactS
         *state = ContactState::default();
         return None;
     }
-    let a = jkr::contact_radius(delta, inp.r_star, c.e_star, c.surface_energy, state.contact_radius);
+    let a = if c.adhesion > 0.0 {
+        jkr::contact_radius_with(delta, inp.r_star, c.adhesion, state.contact_radius)
+    } else {
+        (inp.r_star * delta.max(0.0)).sqrt()
+    };
     state.contact_radius = a;
     let n = inp.normal;
     let f_el = jkr::force(a, inp.r_star, c.e_star, c.surface_energy);

@@ -20,29 +20,44 @@ pub fn contact_radius(delta: f64, r_star: f64, e_star: f64, gamma: f64, warm: f6
     if gamma <= 0.0 {
         return (r_star * delta.max(0.0)).sqrt();
     }
-    let c = (4.0 * std::f64::consts::PI * gamma / e_star).sqrt();
-    let f = |s: f64| s.powi(4) / r_star - c * s - delta;
+    contact_radius_with(delta, r_star, adhesion_constant(e_star, gamma), warm)
+}
+
+/// c = √(4πγ/E*), the constant of the JKR overlap law δ = a²/R* − c·√a (m^½).
+pub fn adhesion_constant(e_star: f64, gamma: f64) -> f64 {
+    (4.0 * std::f64::consts::PI * gamma / e_star).sqrt()
+}
+
+/// [`contact_radius`] with the adhesion constant `c` > 0 precomputed (the engine's hot path).
+#[inline]
+pub fn contact_radius_with(delta: f64, r_star: f64, c: f64, warm: f64) -> f64 {
+    let inv_r = 1.0 / r_star;
+    let f = |s: f64| s * s * s * s * inv_r - c * s - delta;
+    let df = |s: f64| 4.0 * s * s * s * inv_r - c;
     // An upper bound of the root: s⁴/R = δ + cs ≤ 2·max(δ, cs).
-    let cold = (2.0 * r_star * delta.max(0.0)).sqrt().sqrt().max((2.0 * c * r_star).cbrt());
+    let cold = || (2.0 * r_star * delta.max(0.0)).sqrt().sqrt().max((2.0 * c * r_star).cbrt());
     // The previous step's radius is an excellent start. Left of the root (the overlap grew), one
     // Newton step of a convex function lands to its right, from where the iterates converge
     // monotonically; only a start at or left of the turning point (f' ≤ 0) needs the cold bound.
     let ws = warm.max(0.0).sqrt();
-    let mut s = if ws > 0.0 && 4.0 * ws.powi(3) / r_star > c { ws } else { cold };
-    // Started to the right of the root of a convex increasing function, Newton's iterates decrease
-    // monotonically to the root and never cross it, so no clamp at the turning point is needed.
-    for _ in 0..60 {
-        let fs = f(s);
-        let d = 4.0 * s.powi(3) / r_star - c;
+    let mut s = if ws > 0.0 && df(ws) > 0.0 { ws } else { cold() };
+    if f(s) < 0.0 {
+        s -= f(s) / df(s);
+    }
+    // To the right of the root Newton's iterates decrease monotonically to it. Stop at a relative
+    // step of 1e-11 in √a (2e-11 in a and in the force): far below any physical tolerance, and
+    // above the rounding noise of f, which near the break-off point (f' → 0) would otherwise keep
+    // a last-ulp criterion from ever being met.
+    for _ in 0..50 {
+        let d = df(s);
         if d <= 0.0 {
             break;
         }
-        let next = s - fs / d;
-        if (s - next).abs() <= 1e-15 * s {
-            s = next;
+        let step = f(s) / d;
+        if step <= 1e-11 * s {
             break;
         }
-        s = next;
+        s -= step;
     }
     s * s
 }
@@ -83,10 +98,10 @@ mod tests {
             let delta = if frac < 0.0 { -frac * dc } else { frac * dc.abs() };
             let a = contact_radius(delta, R, E, G, 0.0);
             let back = a * a / R - (4.0 * std::f64::consts::PI * G * a / E).sqrt();
-            assert!((back - delta).abs() < 1e-12 * dc.abs().max(delta.abs()), "δ = {delta}: got {back}");
+            assert!((back - delta).abs() < 1e-9 * dc.abs().max(delta.abs()), "δ = {delta}: got {back}");
             // Warm start from a nearby radius gives the same answer.
             let warm = contact_radius(delta, R, E, G, a * 1.01);
-            assert!((warm - a).abs() < 1e-12 * a);
+            assert!((warm - a).abs() < 1e-9 * a);
         }
     }
 
