@@ -45,6 +45,13 @@ impl NeighborList {
         positions.par_iter().zip(&self.reference).any(|(p, r)| (p - r).norm_squared() > half2)
     }
 
+    /// Whether sphere `k`, now at `x`, has moved more than half the skin since the last build
+    /// (always true before the first build or after spheres were added).
+    #[inline]
+    pub fn moved_too_far(&self, k: usize, x: &Vec3) -> bool {
+        self.reference.get(k).is_none_or(|r| (x - r).norm_squared() > 0.25 * self.skin * self.skin)
+    }
+
     /// Rebuilds the list for spheres at `positions` with `radius` and owning `body`.
     pub fn rebuild(&mut self, positions: &[Vec3], radius: &[f64], body: &[u32]) {
         let n = positions.len();

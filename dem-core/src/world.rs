@@ -26,6 +26,7 @@ pub const SKIN_FRACTION: f64 = 0.25;
 /// The contact of one sphere with one wall feature, kept from step to step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct WallContact {
+    sphere: u32,
     wall: u16,
     key: u32,
     state: ContactState,
@@ -65,7 +66,9 @@ pub struct World {
     body_spheres: Vec<u32>,
     /// Walls.
     pub walls: Vec<Wall>,
+    /// Wall contacts of each body's spheres.
     wall_contacts: Vec<Vec<WallContact>>,
+    /// Wall forces of each body this step, reduced into `wall_force` in body order.
     wall_push: Vec<Vec<WallPush>>,
     /// Force on each wall this step, N.
     pub wall_force: Vec<Vec3>,
@@ -75,9 +78,6 @@ pub struct World {
     /// Largest JKR break-off gap of any sphere with each wall, m: the wall's detection range.
     wall_range: Vec<f64>,
     pair_out: Vec<PairOut>,
-    sphere_force: Vec<Vec3>,
-    sphere_torque: Vec<Vec3>,
-    sphere_roll: Vec<f64>,
     /// Gravity, m/s².
     pub gravity: Vec3,
     dt: Option<f64>,
@@ -105,9 +105,6 @@ impl Clone for World {
             neighbors: self.neighbors.clone(),
             wall_range: self.wall_range.clone(),
             pair_out: self.pair_out.clone(),
-            sphere_force: self.sphere_force.clone(),
-            sphere_torque: self.sphere_torque.clone(),
-            sphere_roll: self.sphere_roll.clone(),
             gravity: self.gravity,
             dt: self.dt,
             time: self.time,
@@ -135,9 +132,6 @@ impl World {
             neighbors: NeighborList::new(0.0),
             wall_range: Vec::new(),
             pair_out: Vec::new(),
-            sphere_force: Vec::new(),
-            sphere_torque: Vec::new(),
-            sphere_roll: Vec::new(),
             gravity,
             dt: None,
             time: 0.0,
@@ -234,9 +228,9 @@ impl World {
             s.radius.push(*radius);
             s.material.push(material as u16);
             s.position.push(position + orientation.transform_vector(offset));
-            self.wall_contacts.push(Vec::new());
-            self.wall_push.push(Vec::new());
         }
+        self.wall_contacts.push(Vec::new());
+        self.wall_push.push(Vec::new());
         self.body_spheres.push(self.spheres.len() as u32);
         self.prepared = false;
         Ok(id)
@@ -370,19 +364,32 @@ impl World {
         Ok(())
     }
 
-    fn update_sphere_positions(&mut self) {
+    /// Places the spheres at their bodies' poses; true when one has moved far enough that the
+    /// neighbour list must be rebuilt (one pass for both).
+    fn update_sphere_positions(&mut self) -> bool {
         let b = &self.bodies;
         let s = &mut self.spheres;
-        s.position.par_iter_mut().enumerate().for_each(|(k, x)| {
-            let body = s.body[k] as usize;
-            *x = b.position[body] + b.orientation[body].transform_vector(&s.offset[k]);
-        });
+        let nl = &self.neighbors;
+        let moved = s
+            .position
+            .par_iter_mut()
+            .enumerate()
+            .map(|(k, x)| {
+                let body = s.body[k] as usize;
+                *x = if s.offset[k] == Vec3::zeros() {
+                    b.position[body]
+                } else {
+                    b.position[body] + b.orientation[body].transform_vector(&s.offset[k])
+                };
+                nl.moved_too_far(k, x)
+            })
+            .reduce(|| false, |a, c| a || c);
+        moved || nl.builds == 0 || s.position.len() != nl.start.len().saturating_sub(1)
     }
 
     /// Contact forces of the current configuration into body force, torque and rolling torque.
     fn compute_forces(&mut self) {
-        self.update_sphere_positions();
-        if self.neighbors.needs_rebuild(&self.spheres.position) {
+        if self.update_sphere_positions() {
             self.neighbors.rebuild(&self.spheres.position, &self.spheres.radius, &self.spheres.body);
         }
         let dt = self.time_step();
@@ -446,95 +453,94 @@ impl World {
         let walls = &self.walls;
         let wall_range = &self.wall_range;
         let (pairs_out, nl) = (&self.pair_out, &self.neighbors);
-        self.sphere_force.resize(spheres.len(), Vec3::zeros());
-        self.sphere_torque.resize(spheres.len(), Vec3::zeros());
-        self.sphere_roll.resize(spheres.len(), 0.0);
+        // Gather per body, sphere by sphere: pair contributions in pair order, then walls in wall
+        // order. Wall contacts are kept per body, so each body's gather owns its state.
+        let g = self.gravity;
+        let bs = &self.body_spheres;
+        let b_pos = &self.bodies.position;
+        let b_vel = &self.bodies.velocity;
+        let b_omega = &self.bodies.angular_velocity;
+        let b_mass = &self.bodies.mass;
         (
-            self.sphere_force.par_iter_mut(),
-            self.sphere_torque.par_iter_mut(),
-            self.sphere_roll.par_iter_mut(),
+            self.bodies.force.par_iter_mut(),
+            self.bodies.torque.par_iter_mut(),
+            self.bodies.rolling_torque.par_iter_mut(),
             self.wall_contacts.par_iter_mut(),
             self.wall_push.par_iter_mut(),
         )
             .into_par_iter()
             .enumerate()
-            .for_each(|(s, (force, torque, roll, contacts, push))| {
-                let (mut f, mut t, mut r) = (Vec3::zeros(), Vec3::zeros(), 0.0);
-                for &(k, first) in &nl.entries[nl.start[s] as usize..nl.start[s + 1] as usize] {
-                    let o = &pairs_out[k as usize];
-                    if first {
-                        f += o.force;
-                        t += o.torque_i;
-                        r += o.roll_i;
-                    } else {
-                        f -= o.force;
-                        t += o.torque_j;
-                        r += o.roll_j;
-                    }
-                }
+            .for_each(|(b, (force, torque, roll, contacts, push))| {
+                let (mut f, mut t, mut r) = (g * b_mass[b], Vec3::zeros(), 0.0);
                 push.clear();
                 for c in contacts.iter_mut() {
                     c.seen = false;
                 }
-                let x = spheres.position[s];
-                let rad = spheres.radius[s];
-                let b = spheres.body[s] as usize;
-                let mat = spheres.material[s] as usize;
-                for (w, wall) in walls.iter().enumerate() {
-                    let Some(hit) = placed[w].hit(&x, rad, wall_range[w]) else { continue };
-                    let Some(c) = constants[mat * nmat + wall.material as usize] else { continue };
-                    let idx = match contacts.iter().position(|k| k.wall == w as u16 && k.key == hit.key) {
-                        Some(i) => i,
-                        None => {
-                            if hit.overlap < 0.0 {
-                                continue; // not touching and no contact to keep
-                            }
-                            contacts.push(WallContact {
-                                wall: w as u16,
-                                key: hit.key,
-                                state: ContactState::default(),
-                                seen: false,
-                            });
-                            contacts.len() - 1
+                for s in bs[b] as usize..bs[b + 1] as usize {
+                    for &(k, first) in &nl.entries[nl.start[s] as usize..nl.start[s + 1] as usize] {
+                        let o = &pairs_out[k as usize];
+                        if first {
+                            f += o.force;
+                            t += o.torque_i;
+                            r += o.roll_i;
+                        } else {
+                            f -= o.force;
+                            t += o.torque_j;
+                            r += o.roll_j;
                         }
-                    };
-                    let arm = hit.point - bodies.position[b];
-                    let v =
-                        bodies.velocity[b] + bodies.angular_velocity[b].cross(&arm) - poses[w].velocity_at(&hit.point);
-                    let inp = ContactInput {
-                        overlap: hit.overlap,
-                        normal: hit.normal,
-                        relative_velocity: v,
-                        r_star: rad,
-                        m_star: bodies.mass[b],
-                        dt,
-                    };
-                    let entry = &mut contacts[idx];
-                    entry.seen = true;
-                    if let Some(cf) = contact_force(&c, &inp, &mut entry.state) {
-                        f += cf.force;
-                        t += arm.cross(&cf.force);
-                        r += rolling::torque_magnitude(c.rolling_friction, cf.elastic_normal_force, arm.norm());
-                        push.push(WallPush { wall: w as u16, force: cf.force, point: hit.point });
+                    }
+                    if walls.is_empty() {
+                        continue;
+                    }
+                    let x = spheres.position[s];
+                    let rad = spheres.radius[s];
+                    let mat = spheres.material[s] as usize;
+                    for (w, wall) in walls.iter().enumerate() {
+                        let Some(hit) = placed[w].hit(&x, rad, wall_range[w]) else { continue };
+                        let Some(c) = constants[mat * nmat + wall.material as usize] else { continue };
+                        let found = contacts
+                            .iter()
+                            .position(|k| k.sphere == s as u32 && k.wall == w as u16 && k.key == hit.key);
+                        let idx = match found {
+                            Some(i) => i,
+                            None => {
+                                if hit.overlap < 0.0 {
+                                    continue; // not touching and no contact to keep
+                                }
+                                contacts.push(WallContact {
+                                    sphere: s as u32,
+                                    wall: w as u16,
+                                    key: hit.key,
+                                    state: ContactState::default(),
+                                    seen: false,
+                                });
+                                contacts.len() - 1
+                            }
+                        };
+                        let arm = hit.point - b_pos[b];
+                        let v = b_vel[b] + b_omega[b].cross(&arm) - poses[w].velocity_at(&hit.point);
+                        let inp = ContactInput {
+                            overlap: hit.overlap,
+                            normal: hit.normal,
+                            relative_velocity: v,
+                            r_star: rad,
+                            m_star: b_mass[b],
+                            dt,
+                        };
+                        let entry = &mut contacts[idx];
+                        entry.seen = true;
+                        if let Some(cf) = contact_force(&c, &inp, &mut entry.state) {
+                            f += cf.force;
+                            t += arm.cross(&cf.force);
+                            r += rolling::torque_magnitude(c.rolling_friction, cf.elastic_normal_force, arm.norm());
+                            push.push(WallPush { wall: w as u16, force: cf.force, point: hit.point });
+                        }
                     }
                 }
                 contacts.retain(|c| c.seen && c.state.formed);
                 *force = f;
                 *torque = t;
                 *roll = r;
-            });
-
-        let (sf, st, sr, bs) = (&self.sphere_force, &self.sphere_torque, &self.sphere_roll, &self.body_spheres);
-        let b = &mut self.bodies;
-        let g = self.gravity;
-        (b.force.par_iter_mut(), b.torque.par_iter_mut(), b.rolling_torque.par_iter_mut(), b.mass.par_iter())
-            .into_par_iter()
-            .enumerate()
-            .for_each(|(k, (f, t, r, m))| {
-                let range = bs[k] as usize..bs[k + 1] as usize;
-                *f = g * *m + sf[range.clone()].iter().sum::<Vec3>();
-                *t = st[range.clone()].iter().sum::<Vec3>();
-                *r = sr[range].iter().sum::<f64>();
             });
 
         self.wall_force.iter_mut().for_each(|f| *f = Vec3::zeros());
@@ -550,22 +556,25 @@ impl World {
     }
 
     /// Half a kick: velocities and angular momenta by `h` times the current forces, with rolling
-    /// friction that may stop a spin but never reverse it.
-    fn kick(&mut self, h: f64) {
+    /// friction that may stop a spin but never reverse it; then, with `drift = Some(dt)`, positions
+    /// and orientations by one step at the new velocities (one pass over the bodies for both).
+    fn kick(&mut self, h: f64, drift: Option<f64>) {
+        let alarm = &self.alarm;
         let b = &mut self.bodies;
         (
             b.velocity.par_iter_mut(),
             b.angular_momentum.par_iter_mut(),
             b.angular_velocity.par_iter_mut(),
+            b.orientation.par_iter_mut(),
+            b.position.par_iter_mut(),
             b.force.par_iter(),
             b.torque.par_iter(),
             b.rolling_torque.par_iter(),
             b.mass.par_iter(),
             b.inertia.par_iter(),
-            b.orientation.par_iter(),
         )
             .into_par_iter()
-            .for_each(|(v, l, w, f, t, roll, m, inertia, q)| {
+            .for_each(|(v, l, w, q, x, f, t, roll, m, inertia)| {
                 *v += f * (h / m);
                 let mut l_new = *l + t * h;
                 if *roll > 0.0
@@ -581,41 +590,29 @@ impl World {
                 }
                 *l = l_new;
                 *w = Bodies::omega_from_momentum(q, inertia, l);
-            });
-    }
-
-    /// Positions and orientations by one step at the current velocities.
-    fn drift(&mut self, dt: f64) {
-        let b = &mut self.bodies;
-        (
-            b.position.par_iter_mut(),
-            b.orientation.par_iter_mut(),
-            b.angular_velocity.par_iter_mut(),
-            b.velocity.par_iter(),
-            b.angular_momentum.par_iter(),
-            b.inertia.par_iter(),
-        )
-            .into_par_iter()
-            .for_each(|(x, q, w, v, l, inertia)| {
-                *x += v * dt;
-                // q̇ = ½(0, ω)⊗q, one step and renormalised: no trigonometry per body and step.
-                let h = 0.5 * dt;
-                let qi = q.into_inner();
-                let dq = nalgebra::Quaternion::new(0.0, w.x * h, w.y * h, w.z * h) * qi;
-                *q = Quat::new_normalize(qi + dq);
-                *w = Bodies::omega_from_momentum(q, inertia, l);
+                if !(v.sum() + w.sum()).is_finite() {
+                    alarm.store(true, Ordering::Relaxed);
+                }
+                if let Some(dt) = drift {
+                    *x += *v * dt;
+                    // q̇ = ½(0, ω)⊗q, one step and renormalised: no trigonometry per body and step.
+                    let hq = 0.5 * dt;
+                    let qi = q.into_inner();
+                    let dq = nalgebra::Quaternion::new(0.0, w.x * hq, w.y * hq, w.z * hq) * qi;
+                    *q = Quat::new_normalize(qi + dq);
+                    *w = Bodies::omega_from_momentum(q, inertia, l);
+                }
             });
     }
 
     /// The first body whose state is not finite, or whose spheres overlap by more than half the
     /// smaller radius.
     fn divergence(&self) -> Option<(usize, String)> {
-        let b = &self.bodies;
-        if !self.alarm.load(Ordering::Relaxed)
-            && b.velocity.par_iter().zip(b.angular_velocity.par_iter()).all(|(v, w)| (v.sum() + w.sum()).is_finite())
-        {
+        // The kicks and the pair pass raise the alarm; only then is the state scanned, in order.
+        if !self.alarm.load(Ordering::Relaxed) {
             return None;
         }
+        let b = &self.bodies;
         if let Some(i) = (0..b.len()).into_par_iter().find_first(|&i| {
             !(b.position[i].iter().all(|v| v.is_finite())
                 && b.velocity[i].iter().all(|v| v.is_finite())
@@ -651,12 +648,11 @@ impl World {
             })?;
         }
         let dt = self.time_step();
-        self.kick(0.5 * dt);
-        self.drift(dt);
+        self.kick(0.5 * dt, Some(dt));
         self.time += dt;
         self.step += 1;
         self.compute_forces();
-        self.kick(0.5 * dt);
+        self.kick(0.5 * dt, None);
         match self.divergence() {
             Some((particle, reason)) => Err(RunOutcome::Diverged { at_step: self.step, particle, reason }),
             None => Ok(()),
