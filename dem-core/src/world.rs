@@ -405,15 +405,16 @@ impl World {
             .zip(self.neighbors.state.par_iter_mut())
             .zip(self.pair_out.par_iter_mut())
             .for_each(|((p, st), out)| {
-                *out = PairOut::default();
                 let (i, j) = (p[0] as usize, p[1] as usize);
                 let d = spheres.position[i] - spheres.position[j];
                 let (ri, rj) = (spheres.radius[i], spheres.radius[j]);
                 let dist2 = d.norm_squared();
                 if !st.formed && dist2 >= (ri + rj) * (ri + rj) {
+                    *out = PairOut::default();
                     return;
                 }
-                let Some(c) = constants[spheres.material[i] as usize * nmat + spheres.material[j] as usize] else {
+                let Some(c) = &constants[spheres.material[i] as usize * nmat + spheres.material[j] as usize] else {
+                    *out = PairOut::default();
                     return;
                 };
                 let dist = dist2.sqrt();
@@ -436,13 +437,17 @@ impl World {
                     m_star: mi * mj / (mi + mj),
                     dt,
                 };
-                if let Some(f) = contact_force(&c, &inp, st) {
+                // The lever arm of rolling friction: for a plain sphere it is rᵢ − δ/2 without a sqrt.
+                let arm = |k: usize, a: &Vec3, r: f64| {
+                    if spheres.offset[k] == Vec3::zeros() { r - 0.5 * overlap } else { a.norm() }
+                };
+                if let Some(f) = contact_force(c, &inp, st) {
                     *out = PairOut {
                         force: f.force,
                         torque_i: ai.cross(&f.force),
                         torque_j: aj.cross(&(-f.force)),
-                        roll_i: rolling::torque_magnitude(c.rolling_friction, f.elastic_normal_force, ai.norm()),
-                        roll_j: rolling::torque_magnitude(c.rolling_friction, f.elastic_normal_force, aj.norm()),
+                        roll_i: rolling::torque_magnitude(c.rolling_friction, f.elastic_normal_force, arm(i, &ai, ri)),
+                        roll_j: rolling::torque_magnitude(c.rolling_friction, f.elastic_normal_force, arm(j, &aj, rj)),
                         overlap,
                     };
                 }

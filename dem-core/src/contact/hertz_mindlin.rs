@@ -29,6 +29,8 @@ pub struct PairConstants {
     pub surface_energy: f64,
     /// √(4πγ/E*), the constant of the JKR overlap law; 0 without cohesion.
     pub adhesion: f64,
+    /// √(Sₜ/Sₙ) = √(4G*/E*).
+    pub shear_ratio: f64,
 }
 
 impl PairConstants {
@@ -42,6 +44,7 @@ impl PairConstants {
             rolling_friction: p.rolling_friction,
             surface_energy: p.surface_energy,
             adhesion: jkr::adhesion_constant(equivalent_youngs(a, b), p.surface_energy),
+            shear_ratio: (4.0 * equivalent_shear(a, b) / equivalent_youngs(a, b)).sqrt(),
         }
     }
 
@@ -123,7 +126,9 @@ pub fn contact_force(c: &PairConstants, inp: &ContactInput, state: &mut ContactS
     let s_t = 8.0 * c.g_star * a;
     let v_n = inp.relative_velocity.dot(&n);
     let v_t = inp.relative_velocity - n * v_n;
-    let f_n = f_el - c.damping * (s_n * inp.m_star).sqrt() * v_n;
+    // √(Sₜm*) = √(Sₙm*)·√(4G*/E*): one square root for both damping coefficients.
+    let root_n = (s_n * inp.m_star).sqrt();
+    let f_n = f_el - c.damping * root_n * v_n;
 
     // Rotate the stored spring into the current tangent plane, keeping its length.
     let mut t = state.tangential;
@@ -148,7 +153,7 @@ pub fn contact_force(c: &PairConstants, inp: &ContactInput, state: &mut ContactS
         t *= scale;
         (spring * scale, true)
     } else {
-        let total = spring - v_t * (c.damping * (s_t * inp.m_star).sqrt());
+        let total = spring - v_t * (c.damping * root_n * c.shear_ratio);
         let norm = total.norm();
         // Damping may not push the total past the Coulomb limit either; the spring keeps its state.
         if norm > limit { (total * (limit / norm), true) } else { (total, false) }
