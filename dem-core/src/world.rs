@@ -253,6 +253,82 @@ impl World {
         self.add_body(t.spheres(), props.mass, props.inertia_principal, position, orientation, velocity, material, tag)
     }
 
+    /// Reorders the bodies (and their spheres) along a Morton (Z-order) curve of their positions,
+    /// so that bodies close in space are close in memory: contact gathers then hit the cache, and
+    /// threads work on compact regions. Call it before the first step, after adding the bodies;
+    /// it returns, for each old body index, its new index (tags travel with the bodies).
+    pub fn sort_spatially(&mut self) -> Result<Vec<usize>> {
+        if self.step > 0 {
+            return Err(DemError::invalid(
+                "sort_spatially",
+                "only before the first step (contact state would be lost)",
+            ));
+        }
+        let n = self.bodies.len();
+        if n == 0 {
+            return Ok(Vec::new());
+        }
+        let b = &self.bodies;
+        let (mut lo, mut hi) = (b.position[0], b.position[0]);
+        for p in &b.position {
+            lo = lo.inf(p);
+            hi = hi.sup(p);
+        }
+        let span = (hi - lo).max().max(1e-300);
+        // Interleave 21 bits per axis into a 63-bit key.
+        let spread = |mut v: u64| {
+            v &= 0x1f_ffff;
+            v = (v | v << 32) & 0x1f_0000_0000_ffff;
+            v = (v | v << 16) & 0x1f_0000_ff00_00ff;
+            v = (v | v << 8) & 0x100f_00f0_0f00_f00f;
+            v = (v | v << 4) & 0x10c3_0c30_c30c_30c3;
+            (v | v << 2) & 0x1249_2492_4924_9249
+        };
+        let key = |p: &Vec3| {
+            let q = (p - lo) / span * 2_097_151.0;
+            spread(q.x as u64) | spread(q.y as u64) << 1 | spread(q.z as u64) << 2
+        };
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by_key(|&i| (key(&b.position[i]), i));
+        fn permute<T: Clone>(v: &mut Vec<T>, order: &[usize]) {
+            *v = order.iter().map(|&i| v[i].clone()).collect();
+        }
+        let b = &mut self.bodies;
+        permute(&mut b.position, &order);
+        permute(&mut b.velocity, &order);
+        permute(&mut b.orientation, &order);
+        permute(&mut b.angular_velocity, &order);
+        permute(&mut b.angular_momentum, &order);
+        permute(&mut b.mass, &order);
+        permute(&mut b.inertia, &order);
+        permute(&mut b.bounding_radius, &order);
+        permute(&mut b.tag, &order);
+        permute(&mut b.force, &order);
+        permute(&mut b.torque, &order);
+        permute(&mut b.rolling_torque, &order);
+        let old = std::mem::take(&mut self.spheres);
+        let old_start = std::mem::replace(&mut self.body_spheres, vec![0]);
+        for (new_b, &i) in order.iter().enumerate() {
+            for k in old_start[i] as usize..old_start[i + 1] as usize {
+                let s = &mut self.spheres;
+                s.body.push(new_b as u32);
+                s.offset.push(old.offset[k]);
+                s.radius.push(old.radius[k]);
+                s.material.push(old.material[k]);
+                s.position.push(old.position[k]);
+            }
+            self.body_spheres.push(self.spheres.len() as u32);
+        }
+        self.wall_contacts = vec![Vec::new(); n];
+        self.wall_push = vec![Vec::new(); n];
+        self.prepared = false;
+        let mut new_index = vec![0; n];
+        for (new_b, &i) in order.iter().enumerate() {
+            new_index[i] = new_b;
+        }
+        Ok(new_index)
+    }
+
     /// Sets a body's angular velocity (world frame), rad/s.
     pub fn set_angular_velocity(&mut self, body: usize, w: Vec3) {
         let b = &mut self.bodies;
@@ -450,6 +526,8 @@ impl World {
                         roll_j: rolling::torque_magnitude(c.rolling_friction, f.elastic_normal_force, arm(j, &aj, rj)),
                         overlap,
                     };
+                } else {
+                    *out = PairOut::default(); // the contact broke this step
                 }
             });
 

@@ -400,3 +400,28 @@ fn flat_clump_on_a_tilting_plate_slides_at_atan_mu_s() {
     let want = mu.atan().to_degrees();
     assert!((got - want).abs() < 0.5, "slid at {got:.2}°, atan(μs) = {want:.2}°");
 }
+
+/// Sorting bodies for memory locality is only a relabelling: the same run gives the same
+/// positions for every body, found through the returned index map.
+#[test]
+fn spatial_sorting_relabels_bodies_without_changing_the_physics() {
+    // This test found a stale force: a pair whose contact broke kept last step's force for one
+    // more step, which made results depend on the order of the pairs.
+    let mut plain = gas(5, 0.5, 0.5, true);
+    let mut sorted = gas(5, 0.5, 0.5, true);
+    let map = sorted.sort_spatially().unwrap();
+    assert_ne!(map, (0..map.len()).collect::<Vec<_>>(), "the lattice order is not Morton order");
+    let v0 = plain.bodies.velocity.clone();
+    plain.run_until(3e-3, |_| false);
+    sorted.run_until(3e-3, |_| false);
+    let collided = v0.iter().zip(&plain.bodies.velocity).filter(|(a, b)| (*a - *b).norm() > 1e-6).count();
+    assert!(collided > 10, "only {collided} bodies collided: the comparison would prove little");
+    let worst = map
+        .iter()
+        .enumerate()
+        .map(|(old, &new)| (plain.bodies.position[old] - sorted.bodies.position[new]).norm())
+        .fold(0.0, f64::max);
+    // Summation order differs, so states agree to rounding, not to the bit.
+    assert!(worst < 1e-12, "largest difference {worst:e} m");
+    assert!(sorted.sort_spatially().is_err(), "refused after the first step");
+}
