@@ -67,14 +67,8 @@ impl PeerCase {
             (p.z, p.x.hypot(p.y), p.y.atan2(p.x)).partial_cmp(&(q.z, q.x.hypot(q.y), q.y.atan2(q.x))).expect("finite")
         });
         pts.truncate(n);
-        let mut state = 20240601u64 + n as u64;
-        let mut uniform = || {
-            state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = state;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::factory::SplitMix64::new(20240601 + n as u64);
+        let mut uniform = || rng.next_f64();
         for p in &mut pts {
             for k in 0..3 {
                 p[k] += (2.0 * uniform() - 1.0) * jit;
