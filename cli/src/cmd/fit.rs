@@ -163,15 +163,7 @@ pub fn render(a: &Analysis, design: Option<&str>) -> String {
             ("Model" | "Lack of Fit", Some(false)) => "not significant",
             _ => "",
         };
-        t.row(vec![
-            r.source.clone(),
-            de(r.sum_of_squares),
-            r.df.to_string(),
-            opt(r.mean_square),
-            opt(r.f_value),
-            opt_p(r.p_value),
-            note.into(),
-        ]);
+        t.row(ss_row(&r.source, r.sum_of_squares, r.df, r.mean_square, r.f_value, r.p_value, note));
     }
     s.push_str(&t.render(2));
 
@@ -261,19 +253,32 @@ fn mark(aliased: bool, suggested: bool) -> &'static str {
     }
 }
 
+/// One sum-of-squares row: source, SS, df, MS, F, p and a note, in Design-Expert's format.
+fn ss_row(
+    source: &str,
+    ss: f64,
+    df: usize,
+    ms: Option<f64>,
+    f: Option<f64>,
+    p: Option<f64>,
+    note: &str,
+) -> Vec<String> {
+    vec![source.to_string(), de(ss), df.to_string(), opt(ms), opt(f), opt_p(p), note.to_string()]
+}
+
 /// A sequential or lack-of-fit table of the fit summary.
 fn summary_table(rows: &[rsm::summary::SummaryRow]) -> String {
     let mut t = TextTable::new(&["Source", "Sum of Squares", "df", "Mean Square", "F-value", "p-value", ""]);
     for r in rows {
-        t.row(vec![
-            r.source.clone(),
-            de(r.sum_of_squares),
-            r.df.to_string(),
-            opt(r.mean_square),
-            opt(r.f_value),
-            opt_p(r.p_value),
-            mark(r.aliased, r.suggested).into(),
-        ]);
+        t.row(ss_row(
+            &r.source,
+            r.sum_of_squares,
+            r.df,
+            r.mean_square,
+            r.f_value,
+            r.p_value,
+            mark(r.aliased, r.suggested),
+        ));
     }
     t.render(2)
 }
