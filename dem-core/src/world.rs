@@ -579,44 +579,65 @@ impl World {
                     let rad = spheres.radius[s];
                     let mat = spheres.material[s] as usize;
                     for (w, wall) in walls.iter().enumerate() {
-                        let Some(hit) = placed[w].hit(&x, rad, wall_range[w]) else { continue };
+                        let mut mesh_hits = Vec::new();
+                        let single;
+                        let hits: &[crate::wall::WallHit] = if let crate::wall::Placed::Mesh(..) = placed[w] {
+                            placed[w].hits(&x, rad, wall_range[w], &mut mesh_hits);
+                            &mesh_hits
+                        } else {
+                            single = placed[w].hit(&x, rad, wall_range[w]);
+                            single.as_slice()
+                        };
                         let Some(c) = constants[mat * nmat + wall.material as usize] else { continue };
-                        let found = contacts
-                            .iter()
-                            .position(|k| k.sphere == s as u32 && k.wall == w as u16 && k.key == hit.key);
-                        let idx = match found {
-                            Some(i) => i,
-                            None => {
-                                if hit.overlap < 0.0 {
-                                    continue; // not touching and no contact to keep
+                        for hit in hits {
+                            let found = contacts
+                                .iter()
+                                .position(|k| k.sphere == s as u32 && k.wall == w as u16 && k.key == hit.key);
+                            let idx = match found {
+                                Some(i) => i,
+                                // A sphere rolling from one triangle of a mesh onto the next keeps
+                                // its contact: an unclaimed contact of this sphere with this wall
+                                // from the last step is handed over, tangential history and all, so
+                                // a triangulated plane behaves as the analytic one.
+                                None if let Some(i) = contacts.iter().position(|k| {
+                                    k.sphere == s as u32 && k.wall == w as u16 && !k.seen && k.state.formed
+                                }) =>
+                                {
+                                    contacts[i].key = hit.key;
+                                    i
                                 }
-                                contacts.push(WallContact {
-                                    sphere: s as u32,
-                                    wall: w as u16,
-                                    key: hit.key,
-                                    state: ContactState::default(),
-                                    seen: false,
-                                });
-                                contacts.len() - 1
+                                None => {
+                                    if hit.overlap < 0.0 {
+                                        continue; // not touching and no contact to keep
+                                    }
+                                    contacts.push(WallContact {
+                                        sphere: s as u32,
+                                        wall: w as u16,
+                                        key: hit.key,
+                                        state: ContactState::default(),
+                                        seen: false,
+                                    });
+                                    contacts.len() - 1
+                                }
+                            };
+                            let arm = hit.point - b_pos[b];
+                            let v = b_vel[b] + b_omega[b].cross(&arm) - poses[w].velocity_at(&hit.point);
+                            let inp = ContactInput {
+                                overlap: hit.overlap,
+                                normal: hit.normal,
+                                relative_velocity: v,
+                                r_star: rad,
+                                m_star: b_mass[b],
+                                dt,
+                            };
+                            let entry = &mut contacts[idx];
+                            entry.seen = true;
+                            if let Some(cf) = contact_force(&c, &inp, &mut entry.state) {
+                                f += cf.force;
+                                t += arm.cross(&cf.force);
+                                r += rolling::torque_magnitude(c.rolling_friction, cf.elastic_normal_force, arm.norm());
+                                push.push(WallPush { wall: w as u16, force: cf.force, point: hit.point });
                             }
-                        };
-                        let arm = hit.point - b_pos[b];
-                        let v = b_vel[b] + b_omega[b].cross(&arm) - poses[w].velocity_at(&hit.point);
-                        let inp = ContactInput {
-                            overlap: hit.overlap,
-                            normal: hit.normal,
-                            relative_velocity: v,
-                            r_star: rad,
-                            m_star: b_mass[b],
-                            dt,
-                        };
-                        let entry = &mut contacts[idx];
-                        entry.seen = true;
-                        if let Some(cf) = contact_force(&c, &inp, &mut entry.state) {
-                            f += cf.force;
-                            t += arm.cross(&cf.force);
-                            r += rolling::torque_magnitude(c.rolling_friction, cf.elastic_normal_force, arm.norm());
-                            push.push(WallPush { wall: w as u16, force: cf.force, point: hit.point });
                         }
                     }
                 }

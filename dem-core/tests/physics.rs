@@ -425,3 +425,60 @@ fn spatial_sorting_relabels_bodies_without_changing_the_physics() {
     assert!(worst < 1e-12, "largest difference {worst:e} m");
     assert!(sorted.sort_spatially().is_err(), "refused after the first step");
 }
+
+/// A sphere rolling with rolling friction across a coarsely triangulated plate, over edges and
+/// vertices, follows the same trajectory as on the analytic plane.
+#[test]
+fn sphere_rolling_over_a_triangulated_plate_matches_the_analytic_plane() {
+    let run = |mesh: bool| {
+        let mut w = World::new(table(0.5, 0.8, 0.05, 0.0), Vec3::new(0.0, 0.0, -9.81));
+        let shape = if mesh {
+            WallShape::Mesh(std::sync::Arc::new(dem_core::mesh::plate(0.2, 0.2, 7, 5).unwrap()))
+        } else {
+            WallShape::Plane { point: Vec3::zeros(), normal: Vec3::z() }
+        };
+        w.add_wall(Wall { name: "floor".into(), shape, material: 1, motion: Motion::fixed() }).unwrap();
+        let b = w.add_sphere(Vec3::new(-0.05, -0.03, R), Vec3::zeros(), R, 0, 0).unwrap();
+        w.run_until(0.02, |_| false);
+        // Roll diagonally so the path crosses cell edges, diagonals and vertices of the 7×5 plate.
+        let v = Vec3::new(0.3, 0.2, 0.0);
+        w.set_velocity(b, v);
+        w.set_angular_velocity(b, Vec3::z().cross(&v) / R); // rolling without slip
+        w.run_until(0.3, |_| false);
+        (w.bodies.position[b], w.bodies.velocity[b])
+    };
+    let (p_plane, v_plane) = run(false);
+    let (p_mesh, v_mesh) = run(true);
+    assert!((p_plane - Vec3::new(-0.05, -0.03, R)).norm() > 0.05, "it did not roll far: {p_plane:?}");
+    assert!((p_mesh - p_plane).norm() < 1e-9, "mesh {p_mesh:?} vs plane {p_plane:?}");
+    assert!((v_mesh - v_plane).norm() < 1e-9, "mesh {v_mesh:?} vs plane {v_plane:?}");
+}
+
+/// A sphere dropped onto the tip of a tetrahedral mesh gets one finite contact and bounces up.
+#[test]
+fn sphere_dropped_on_a_mesh_vertex_gets_one_finite_contact() {
+    let tip = Vec3::new(0.0, 0.0, 0.01);
+    let base = [Vec3::new(0.01, 0.0, 0.0), Vec3::new(-0.005, 0.00866, 0.0), Vec3::new(-0.005, -0.00866, 0.0)];
+    let verts = vec![tip, base[0], base[1], base[2]];
+    let tris = vec![[0, 1, 2], [0, 2, 3], [0, 3, 1], [1, 3, 2]];
+    let mesh = dem_core::mesh::TriMesh::new(verts, tris).unwrap();
+    let mut w = World::new(table(0.5, 0.3, 0.0, 0.0), Vec3::new(0.0, 0.0, -9.81));
+    w.add_wall(Wall {
+        name: "tip".into(),
+        shape: WallShape::Mesh(std::sync::Arc::new(mesh)),
+        material: 1,
+        motion: Motion::fixed(),
+    })
+    .unwrap();
+    let b = w.add_sphere(tip + Vec3::new(0.0, 0.0, R + 1e-4), Vec3::zeros(), R, 0, 0).unwrap();
+    let mut max_contacts = 0;
+    let mut bounced = false;
+    w.run_until(0.05, |w| {
+        max_contacts = max_contacts.max(w.contact_count());
+        bounced |= w.bodies.velocity[0].z > 0.0;
+        false
+    });
+    assert_eq!(max_contacts, 1);
+    assert!(bounced, "no rebound from the vertex");
+    assert!(w.bodies.position[b].iter().all(|v| v.is_finite()));
+}

@@ -4,8 +4,10 @@
 pub mod motion;
 
 use crate::math::Vec3;
+use crate::mesh::{MeshFeature, TriMesh, sphere_contacts};
 pub use motion::{Motion, Pose};
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// The reference geometry of a wall (its placement at time 0).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -27,6 +29,10 @@ pub enum WallShape {
         /// Second half-axis, perpendicular to the first, m.
         half_v: Vec3,
     },
+    /// A triangle mesh (from STL or generated), two-sided; contacts are continuous across shared
+    /// edges and vertices. Not serialised: scenario files name the STL file instead.
+    #[serde(skip)]
+    Mesh(Arc<TriMesh>),
     /// An open cylindrical shell (no lids), two-sided, with rim edges.
     Cylinder {
         /// Centre of the lower rim, m.
@@ -67,9 +73,11 @@ pub struct WallHit {
 }
 
 /// A wall shape placed in the world at one time: the same geometry with world coordinates, so
-/// that each sphere's contact test needs no transforms.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// that each sphere's contact test needs no transforms (a mesh keeps its body frame and pose).
+#[derive(Debug, Clone, PartialEq)]
 pub enum Placed {
+    /// A mesh and its rigid placement.
+    Mesh(Arc<TriMesh>, crate::mesh::Pose),
     /// One-sided plane.
     Plane { point: Vec3, normal: Vec3 },
     /// Two-sided rectangle: centre, unit axes, half-lengths, unit normal.
@@ -92,6 +100,11 @@ impl WallShape {
             WallShape::Cylinder { base, axis, radius, height } => {
                 Placed::Cylinder { base: pose.apply(base), axis: rot(axis), radius: *radius, height: *height }
             }
+            WallShape::Mesh(mesh) => {
+                // x_world = R(x − pivot) + pivot + t = R·x + (pivot − R·pivot + t).
+                let t = pose.pivot - pose.rotation.transform_vector(&pose.pivot) + pose.translation;
+                Placed::Mesh(mesh.clone(), crate::mesh::Pose::new(pose.rotation, t))
+            }
         }
     }
 
@@ -102,12 +115,43 @@ impl WallShape {
     }
 }
 
+/// Contact-history key of a mesh feature: two tag bits above the welded feature id.
+fn mesh_key(f: &MeshFeature) -> u32 {
+    match *f {
+        MeshFeature::Face(i) => i,
+        MeshFeature::Edge(i) => i | 1 << 30,
+        MeshFeature::Vertex(i) => i | 2 << 30,
+    }
+}
+
 impl Placed {
-    /// The contact of a sphere (centre `c`, radius `r`) when its gap is below `range`.
+    /// Every contact of a sphere with this wall into `out` (cleared first): at most one for the
+    /// analytic shapes, one per touched feature for a mesh (mesh contacts are reported on touch,
+    /// overlap > 0; walls carry no JKR cohesion across a gap here).
+    pub fn hits(&self, c: &Vec3, r: f64, range: f64, out: &mut Vec<WallHit>) {
+        out.clear();
+        match self {
+            Placed::Mesh(mesh, pose) => out.extend(sphere_contacts(mesh, pose, c, r).iter().map(|m| WallHit {
+                key: mesh_key(&m.element),
+                point: m.point,
+                normal: m.normal,
+                overlap: m.overlap,
+            })),
+            _ => out.extend(self.hit(c, r, range)),
+        }
+    }
+
+    /// The contact of a sphere (centre `c`, radius `r`) when its gap is below `range` (analytic
+    /// shapes; for a mesh, the deepest of [`Placed::hits`]).
     #[inline]
     pub fn hit(&self, c: &Vec3, r: f64, range: f64) -> Option<WallHit> {
         let reach = r + range;
         let (q, fallback) = match self {
+            Placed::Mesh(..) => {
+                let mut all = Vec::new();
+                self.hits(c, r, range, &mut all);
+                return all.into_iter().max_by(|a, b| a.overlap.total_cmp(&b.overlap));
+            }
             Placed::Plane { point, normal } => {
                 let d = (c - point).dot(normal);
                 if !(0.0..reach).contains(&d) {
