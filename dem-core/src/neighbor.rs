@@ -41,8 +41,7 @@ impl NeighborList {
         if positions.len() != self.reference.len() || self.builds == 0 {
             return true;
         }
-        let half2 = (0.5 * self.skin).powi(2);
-        positions.par_iter().zip(&self.reference).any(|(p, r)| (p - r).norm_squared() > half2)
+        positions.par_iter().enumerate().any(|(k, p)| self.moved_too_far(k, p))
     }
 
     /// Whether sphere `k`, now at `x`, has moved more than half the skin since the last build
@@ -204,14 +203,8 @@ mod tests {
     use super::*;
 
     fn lattice(n: usize, spacing: f64, seed: u64) -> Vec<Vec3> {
-        let mut s = seed;
-        let mut rnd = || {
-            s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = s;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::factory::SplitMix64::new(seed);
+        let mut rnd = || rng.next_f64();
         (0..n * n * n)
             .map(|k| {
                 let (x, y, z) = (k % n, (k / n) % n, k / (n * n));

@@ -58,28 +58,18 @@ fn steps_for(n: usize, given: &Option<Vec<u64>>) -> Result<(u64, u64)> {
     }
 }
 
-/// Peak resident memory of this process (VmHWM), bytes; 0 where /proc is not available.
-fn peak_rss() -> f64 {
+/// A memory figure of this process from /proc/self/status (`VmHWM` peak, `VmRSS` current),
+/// bytes; 0 where /proc is not available.
+fn proc_memory(field: &str) -> f64 {
     std::fs::read_to_string("/proc/self/status")
         .ok()
-        .and_then(|s| {
-            s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
-        })
-        .map_or(0.0, |kb| kb * 1024.0)
-}
-
-fn current_rss() -> f64 {
-    std::fs::read_to_string("/proc/self/status")
-        .ok()
-        .and_then(|s| {
-            s.lines().find(|l| l.starts_with("VmRSS:")).and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
-        })
+        .and_then(|s| s.lines().find(|l| l.starts_with(field))?.split_whitespace().nth(1)?.parse::<f64>().ok())
         .map_or(0.0, |kb| kb * 1024.0)
 }
 
 fn measure(n: usize, threads: usize, args: &BenchArgs) -> Result<Row> {
     let (s1, s2) = steps_for(n, &args.steps)?;
-    let base = current_rss();
+    let base = proc_memory("VmRSS:");
     let case = match &args.cases {
         Some(dir) => {
             let path = dir.join(format!("case_{n}")).join("data.lmp");
@@ -120,7 +110,7 @@ fn measure(n: usize, threads: usize, args: &BenchArgs) -> Result<Row> {
             settle_psteps: np * s1 as f64 / settle_s,
             lift_psteps: np * s2 as f64 / lift_s,
             total_psteps: np * (s1 + s2) as f64 / (settle_s + lift_s),
-            bytes_per_particle: (peak_rss() - base).max(0.0) / np,
+            bytes_per_particle: (proc_memory("VmHWM:") - base).max(0.0) / np,
             contacts_end: w.contact_count(),
             neighbor_builds: w.neighbor_builds(),
             outcome,
