@@ -23,4 +23,4 @@ pub mod world;
 pub use error::{DemError, Result};
 pub use material::{Material, MaterialTable, PairParams};
 pub use outcome::RunOutcome;
-pub use world::World;
+pub use world::{SphereContact, World};

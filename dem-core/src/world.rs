@@ -52,6 +52,19 @@ struct WallPush {
     point: Vec3,
 }
 
+/// A sphere–sphere contact in force, for probes and outputs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SphereContact {
+    /// The two spheres.
+    pub spheres: [usize; 2],
+    /// Their bodies.
+    pub bodies: [usize; 2],
+    /// Overlap, m (negative while a JKR neck holds across a gap).
+    pub overlap: f64,
+    /// Force on the first sphere, N (the second gets its negative).
+    pub force: Vec3,
+}
+
 /// A complete DEM system.
 #[derive(Debug)]
 pub struct World {
@@ -389,6 +402,28 @@ impl World {
     pub fn contact_count(&self) -> usize {
         self.neighbors.state.iter().filter(|s| s.formed).count()
             + self.wall_contacts.iter().map(|w| w.iter().filter(|c| c.state.formed).count()).sum::<usize>()
+    }
+
+    /// The sphere–sphere contacts in force this step, in neighbour-list order.
+    pub fn sphere_contacts(&self) -> Vec<SphereContact> {
+        self.neighbors
+            .pairs
+            .iter()
+            .zip(&self.neighbors.state)
+            .zip(&self.pair_out)
+            .filter(|((_, st), _)| st.formed)
+            .map(|((p, _), o)| SphereContact {
+                spheres: [p[0] as usize, p[1] as usize],
+                bodies: [self.spheres.body[p[0] as usize] as usize, self.spheres.body[p[1] as usize] as usize],
+                overlap: o.overlap,
+                force: o.force,
+            })
+            .collect()
+    }
+
+    /// The spheres of body `b`, as a range of sphere indices.
+    pub fn body_sphere_range(&self, b: usize) -> std::ops::Range<usize> {
+        self.body_spheres[b] as usize..self.body_spheres[b + 1] as usize
     }
 
     /// Pair constants by material, checking that every pair that can meet is set.
