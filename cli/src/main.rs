@@ -25,6 +25,8 @@ enum Command {
     Optimize(cmd::optimize::OptimizeArgs),
     /// Time the DEM engine on the peer benchmark (poured pile in a lifted cylinder).
     Bench(cmd::bench::BenchArgs),
+    /// Run a DEM scenario file (TOML or JSON) and write VTK snapshots and CSV time series.
+    Run(cmd::run::RunArgs),
 }
 
 fn main() -> ExitCode {
@@ -34,6 +36,7 @@ fn main() -> ExitCode {
         Command::Fit(args) => cmd::fit::run(args),
         Command::Optimize(args) => cmd::optimize::run(args),
         Command::Bench(args) => cmd::bench::run(args),
+        Command::Run(args) => cmd::run::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

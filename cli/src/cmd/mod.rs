@@ -4,3 +4,4 @@ pub mod bench;
 pub mod design;
 pub mod fit;
 pub mod optimize;
+pub mod run;
