@@ -10,6 +10,10 @@ use crate::contact::ContactState;
 use crate::math::Vec3;
 use rayon::prelude::*;
 
+/// Spheres per parallel task of a list build: large enough that a task's bookkeeping is noise,
+/// small enough that two threads stay balanced on 5,000 spheres.
+const BUILD_CHUNK: usize = 256;
+
 /// The Verlet list and the contact state of each listed pair.
 #[derive(Debug, Clone, Default)]
 pub struct NeighborList {
@@ -60,25 +64,33 @@ impl NeighborList {
         if n > 1 {
             let grid = Grid::new(positions, radius, self.skin);
             let skin = self.skin;
-            let per: Vec<Vec<u32>> = (0..n)
+            // Spheres in chunks: one allocation per chunk, not per sphere, and each chunk's pairs
+            // come out sorted, so concatenating the chunks in order gives the sorted list.
+            let chunks: Vec<Vec<[u32; 2]>> = (0..n.div_ceil(BUILD_CHUNK))
                 .into_par_iter()
-                .map(|i| {
-                    let mut js = Vec::new();
-                    grid.for_each_near(&positions[i], |j| {
-                        if j > i && body[j] != body[i] {
-                            let reach = radius[i] + radius[j] + skin;
-                            if (positions[i] - positions[j]).norm_squared() < reach * reach {
-                                js.push(j as u32);
+                .map(|c| {
+                    let mut out = Vec::new();
+                    let mut js: Vec<u32> = Vec::new();
+                    for i in c * BUILD_CHUNK..((c + 1) * BUILD_CHUNK).min(n) {
+                        js.clear();
+                        let (pi, ri, bi) = (positions[i], radius[i], body[i]);
+                        grid.for_each_near(&pi, |j| {
+                            if j > i && body[j] != bi {
+                                let reach = ri + radius[j] + skin;
+                                if (pi - positions[j]).norm_squared() < reach * reach {
+                                    js.push(j as u32);
+                                }
                             }
-                        }
-                    });
-                    js.sort_unstable();
-                    js
+                        });
+                        js.sort_unstable();
+                        out.extend(js.iter().map(|&j| [i as u32, j]));
+                    }
+                    out
                 })
                 .collect();
-            new_pairs.reserve(per.iter().map(Vec::len).sum());
-            for (i, js) in per.into_iter().enumerate() {
-                new_pairs.extend(js.into_iter().map(|j| [i as u32, j]));
+            new_pairs.reserve(chunks.iter().map(Vec::len).sum());
+            for c in chunks {
+                new_pairs.extend_from_slice(&c);
             }
         }
         // Carry contact state over by merging the sorted old and new lists.
@@ -242,12 +254,12 @@ mod tests {
         let mut list = NeighborList::new(0.2e-3);
         list.rebuild(&pos, &radius, &body);
         assert_eq!(list.pairs, vec![[0, 1]]);
-        list.state[0].contact_radius = 42.0;
+        list.state[0].root_contact_radius = 42.0;
         let moved = vec![pos[0], pos[1], Vec3::new(4.1e-3, 0.0, 0.0)];
         assert!(list.needs_rebuild(&moved));
         list.rebuild(&moved, &radius, &body);
         assert_eq!(list.pairs, vec![[0, 1], [1, 2]]);
-        assert_eq!(list.state[0].contact_radius, 42.0);
+        assert_eq!(list.state[0].root_contact_radius, 42.0);
         assert_eq!(list.state[1], ContactState::default());
     }
 }

@@ -33,15 +33,19 @@ struct WallContact {
     seen: bool,
 }
 
-/// What a pair contributes this step.
+/// What a pair contributes this step: one cache line, written once by the pair pass and read by
+/// the gathers of both spheres, which derive their torques and rolling-friction arms from it.
 #[derive(Debug, Clone, Copy, Default)]
+#[repr(align(64))]
 struct PairOut {
+    /// Force on the first sphere, N (the second gets its negative).
     force: Vec3,
-    torque_i: Vec3,
-    torque_j: Vec3,
-    roll_i: f64,
-    roll_j: f64,
+    /// Unit normal from the second sphere to the first.
+    normal: Vec3,
+    /// Overlap, m.
     overlap: f64,
+    /// μr·|F_n,elastic|, N: the rolling-friction torque per metre of lever arm.
+    roll: f64,
 }
 
 /// A wall force contribution of one sphere.
@@ -548,18 +552,12 @@ impl World {
                     m_star: mi * mj / (mi + mj),
                     dt,
                 };
-                // The lever arm of rolling friction: for a plain sphere it is rᵢ − δ/2 without a sqrt.
-                let arm = |k: usize, a: &Vec3, r: f64| {
-                    if spheres.offset[k] == Vec3::zeros() { r - 0.5 * overlap } else { a.norm() }
-                };
                 if let Some(f) = contact_force(c, &inp, st) {
                     *out = PairOut {
                         force: f.force,
-                        torque_i: ai.cross(&f.force),
-                        torque_j: aj.cross(&(-f.force)),
-                        roll_i: rolling::torque_magnitude(c.rolling_friction, f.elastic_normal_force, arm(i, &ai, ri)),
-                        roll_j: rolling::torque_magnitude(c.rolling_friction, f.elastic_normal_force, arm(j, &aj, rj)),
+                        normal: n,
                         overlap,
+                        roll: c.rolling_friction * f.elastic_normal_force.abs(),
                     };
                 } else {
                     *out = PairOut::default(); // the contact broke this step
@@ -595,23 +593,30 @@ impl World {
                     c.seen = false;
                 }
                 for s in bs[b] as usize..bs[b + 1] as usize {
+                    // The arm from the centre of mass to a contact point is the sphere's offset
+                    // less (rₛ − δ/2) along the normal; a plain sphere has no offset, and its
+                    // rolling-friction arm is then rₛ − δ/2 without a square root.
+                    let plain = spheres.offset[s] == Vec3::zeros();
+                    let offset = spheres.position[s] - b_pos[b];
+                    let rad = spheres.radius[s];
                     for &(k, first) in &nl.entries[nl.start[s] as usize..nl.start[s + 1] as usize] {
                         let o = &pairs_out[k as usize];
-                        if first {
-                            f += o.force;
-                            t += o.torque_i;
-                            r += o.roll_i;
+                        let (fs, ns) = if first { (o.force, o.normal) } else { (-o.force, -o.normal) };
+                        let lever = rad - 0.5 * o.overlap;
+                        f += fs;
+                        if plain {
+                            t += (ns * -lever).cross(&fs);
+                            r += o.roll * lever;
                         } else {
-                            f -= o.force;
-                            t += o.torque_j;
-                            r += o.roll_j;
+                            let arm = offset - ns * lever;
+                            t += arm.cross(&fs);
+                            r += o.roll * arm.norm();
                         }
                     }
                     if walls.is_empty() {
                         continue;
                     }
                     let x = spheres.position[s];
-                    let rad = spheres.radius[s];
                     let mat = spheres.material[s] as usize;
                     for (w, wall) in walls.iter().enumerate() {
                         let mut mesh_hits = Vec::new();

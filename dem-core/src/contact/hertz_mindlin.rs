@@ -31,6 +31,8 @@ pub struct PairConstants {
     pub adhesion: f64,
     /// √(Sₜ/Sₙ) = √(4G*/E*).
     pub shear_ratio: f64,
+    /// 4√(πγE*), the constant of the JKR attraction term, N/m^{3/2}.
+    pub jkr_attraction: f64,
 }
 
 impl PairConstants {
@@ -45,6 +47,7 @@ impl PairConstants {
             surface_energy: p.surface_energy,
             adhesion: jkr::adhesion_constant(equivalent_youngs(a, b), p.surface_energy),
             shear_ratio: (4.0 * equivalent_shear(a, b) / equivalent_youngs(a, b)).sqrt(),
+            jkr_attraction: 4.0 * (std::f64::consts::PI * p.surface_energy * equivalent_youngs(a, b)).sqrt(),
         }
     }
 
@@ -76,8 +79,8 @@ pub struct ContactInput {
 pub struct ContactState {
     /// Tangential spring displacement, m, in the tangent plane.
     pub tangential: Vec3,
-    /// Contact radius of the last step, m (warm start of the JKR solve).
-    pub contact_radius: f64,
+    /// √a of the last step, m^½ (warm start of the JKR solve).
+    pub root_contact_radius: f64,
     /// The overlap below which this contact breaks, m (≤ 0), fixed when it forms.
     pub breakoff: f64,
     /// The contact has formed (touched) and not yet broken.
@@ -114,14 +117,15 @@ pub fn contact_force(c: &PairConstants, inp: &ContactInput, state: &mut ContactS
         *state = ContactState::default();
         return None;
     }
-    let a = if c.adhesion > 0.0 {
-        jkr::contact_radius_with(delta, inp.r_star, c.adhesion, state.contact_radius)
+    let root_a = if c.adhesion > 0.0 {
+        jkr::root_contact_radius(delta, inp.r_star, c.adhesion, state.root_contact_radius)
     } else {
-        (inp.r_star * delta.max(0.0)).sqrt()
+        (inp.r_star * delta.max(0.0)).sqrt().sqrt()
     };
-    state.contact_radius = a;
+    state.root_contact_radius = root_a;
+    let a = root_a * root_a;
     let n = inp.normal;
-    let f_el = jkr::force(a, inp.r_star, c.e_star, c.surface_energy);
+    let f_el = jkr::force_from_root(root_a, inp.r_star, c.e_star, c.jkr_attraction);
     let s_n = 2.0 * c.e_star * a;
     let s_t = 8.0 * c.g_star * a;
     let v_n = inp.relative_velocity.dot(&n);

@@ -28,9 +28,22 @@ pub fn adhesion_constant(e_star: f64, gamma: f64) -> f64 {
     (4.0 * std::f64::consts::PI * gamma / e_star).sqrt()
 }
 
-/// [`contact_radius`] with the adhesion constant `c` > 0 precomputed (the engine's hot path).
+/// [`contact_radius`] with the adhesion constant `c` > 0 precomputed.
 #[inline]
 pub fn contact_radius_with(delta: f64, r_star: f64, c: f64, warm: f64) -> f64 {
+    let s = root_contact_radius(delta, r_star, c, warm.max(0.0).sqrt());
+    s * s
+}
+
+/// √a, the square root of the contact radius, for overlap `delta` ≥ δ_c (the engine's hot path:
+/// it carries √a from step to step, so neither the warm start nor the force needs a square root).
+///
+/// Solves s⁴/R − c·s − δ = 0 for s = √a, c = √(4πγ/E*), by Newton's method. The function is
+/// convex in s, so Newton started to the right of the root converges monotonically; `warm_root`
+/// (the previous step's √a) is used when it lies to the right, which it almost always does for a
+/// slowly changing overlap.
+#[inline]
+pub fn root_contact_radius(delta: f64, r_star: f64, c: f64, warm_root: f64) -> f64 {
     let inv_r = 1.0 / r_star;
     let f = |s: f64| s * s * s * s * inv_r - c * s - delta;
     let df = |s: f64| 4.0 * s * s * s * inv_r - c;
@@ -39,27 +52,24 @@ pub fn contact_radius_with(delta: f64, r_star: f64, c: f64, warm: f64) -> f64 {
     // The previous step's radius is an excellent start. Left of the root (the overlap grew), one
     // Newton step of a convex function lands to its right, from where the iterates converge
     // monotonically; only a start at or left of the turning point (f' ≤ 0) needs the cold bound.
-    let ws = warm.max(0.0).sqrt();
+    let ws = warm_root.max(0.0);
     let mut s = if ws > 0.0 && df(ws) > 0.0 { ws } else { cold() };
-    if f(s) < 0.0 {
-        s -= f(s) / df(s);
-    }
-    // To the right of the root Newton's iterates decrease monotonically to it. Stop at a relative
-    // step of 1e-11 in √a (2e-11 in a and in the force): far below any physical tolerance, and
-    // above the rounding noise of f, which near the break-off point (f' → 0) would otherwise keep
-    // a last-ulp criterion from ever being met.
+    // To the right of the root Newton's iterates decrease monotonically to it, quadratically: a
+    // step of 1e-10·s leaves an error far below it, so the step is taken and the loop ends (2e-10
+    // in a and in the force at worst, near the break-off point where f' → 0 and convergence slows;
+    // far below any physical tolerance, and above the rounding noise of f there).
     for _ in 0..50 {
         let d = df(s);
         if d <= 0.0 {
             break;
         }
         let step = f(s) / d;
-        if step <= 1e-11 * s {
+        s -= step;
+        if step.abs() <= 1e-10 * s {
             break;
         }
-        s -= step;
     }
-    s * s
+    s
 }
 
 /// The JKR normal force at contact radius `a`, N, positive when repulsive.
@@ -67,6 +77,13 @@ pub fn contact_radius_with(delta: f64, r_star: f64, c: f64, warm: f64) -> f64 {
 pub fn force(a: f64, r_star: f64, e_star: f64, gamma: f64) -> f64 {
     let a32 = a * a.sqrt();
     4.0 * e_star * a32 * a32 / (3.0 * r_star) - 4.0 * (std::f64::consts::PI * gamma * e_star).sqrt() * a32
+}
+
+/// The JKR normal force from √a, N: 4E*a³/(3R*) − k·a^{3/2} with `k` = 4√(πγE*) precomputed.
+#[inline]
+pub fn force_from_root(root_a: f64, r_star: f64, e_star: f64, k: f64) -> f64 {
+    let a32 = root_a * root_a * root_a;
+    a32 * (4.0 * e_star * a32 / (3.0 * r_star) - k)
 }
 
 /// Overlap below which a formed contact breaks, m (≤ 0; 0 without cohesion).
