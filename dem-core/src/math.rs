@@ -10,5 +10,5 @@ pub type Mat3 = nalgebra::Matrix3<f64>;
 /// The vector with unit length in the direction of `v`, or `None` when `v` is (numerically) zero.
 pub fn unit(v: &Vec3) -> Option<Vec3> {
     let n = v.norm();
-    (n > 1e-300 && n.is_finite()).then(|| v / n)
+    (n > 1e-300 && n.is_finite()).then(|| v * (1.0 / n))
 }

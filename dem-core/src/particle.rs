@@ -52,7 +52,7 @@ impl Bodies {
     pub fn omega_from_momentum(q: &Quat, inertia: &Vec3, l: &Vec3) -> Vec3 {
         // Spheres (and other isotropic bodies) need no rotation to the body frame.
         if inertia.x == inertia.y && inertia.y == inertia.z {
-            return l / inertia.x;
+            return l * (1.0 / inertia.x);
         }
         let lb = q.inverse_transform_vector(l);
         q.transform_vector(&Vec3::new(lb.x / inertia.x, lb.y / inertia.y, lb.z / inertia.z))

@@ -537,7 +537,7 @@ impl World {
                 if overlap > 0.5 * ri.min(rj) {
                     alarm.store(true, Ordering::Relaxed);
                 }
-                let n = if dist > 0.0 { d / dist } else { Vec3::z() };
+                let n = if dist > 0.0 { d * (1.0 / dist) } else { Vec3::z() };
                 let (bi, bj) = (spheres.body[i] as usize, spheres.body[j] as usize);
                 let point = spheres.position[i] - n * (ri - 0.5 * overlap);
                 let (ai, aj) = (point - bodies.position[bi], point - bodies.position[bj]);
@@ -743,7 +743,8 @@ impl World {
                     let hq = 0.5 * dt;
                     let qi = q.into_inner();
                     let dq = nalgebra::Quaternion::new(0.0, w.x * hq, w.y * hq, w.z * hq) * qi;
-                    *q = Quat::new_normalize(qi + dq);
+                    let qn = qi + dq;
+                    *q = Quat::new_unchecked(qn * (1.0 / qn.norm()));
                     *w = Bodies::omega_from_momentum(q, inertia, l);
                 }
             });

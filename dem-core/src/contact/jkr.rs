@@ -54,10 +54,11 @@ pub fn root_contact_radius(delta: f64, r_star: f64, c: f64, warm_root: f64) -> f
     // monotonically; only a start at or left of the turning point (f' ≤ 0) needs the cold bound.
     let ws = warm_root.max(0.0);
     let mut s = if ws > 0.0 && df(ws) > 0.0 { ws } else { cold() };
-    // To the right of the root Newton's iterates decrease monotonically to it, quadratically: a
-    // step of 1e-10·s leaves an error far below it, so the step is taken and the loop ends (2e-10
-    // in a and in the force at worst, near the break-off point where f' → 0 and convergence slows;
-    // far below any physical tolerance, and above the rounding noise of f there).
+    // To the right of the root Newton's iterates decrease monotonically to it, quadratically: the
+    // error left by a step is about f''/(2f')·step² with f'' = 12s²/R. The loop ends when that is
+    // below 1e-12·s (2e-12 in a and in the force), which from the warm start is usually after the
+    // first step: one division per contact and step. Near the break-off point, where f' → 0, the
+    // estimate grows and more steps are taken.
     for _ in 0..50 {
         let d = df(s);
         if d <= 0.0 {
@@ -65,7 +66,7 @@ pub fn root_contact_radius(delta: f64, r_star: f64, c: f64, warm_root: f64) -> f
         }
         let step = f(s) / d;
         s -= step;
-        if step.abs() <= 1e-10 * s {
+        if 6.0 * s * inv_r * step * step <= 1e-12 * d {
             break;
         }
     }

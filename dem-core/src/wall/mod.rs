@@ -180,7 +180,7 @@ impl Placed {
                 if (rho - radius).abs() >= reach || rho == 0.0 {
                     return None; // far from the shell (or on the axis, equidistant from all of it)
                 }
-                let dir = radial / rho;
+                let dir = radial * (1.0 / rho);
                 let q = base + axis * h.clamp(0.0, *height) + dir * *radius;
                 (q, if rho <= *radius { -dir } else { dir })
             }
@@ -191,7 +191,7 @@ impl Placed {
         if overlap <= -range {
             return None;
         }
-        let n = if dist > 0.0 { gap / dist } else { fallback };
+        let n = if dist > 0.0 { gap * (1.0 / dist) } else { fallback };
         Some(WallHit { key: 0, point: q, normal: n, overlap })
     }
 }
