@@ -482,3 +482,54 @@ fn sphere_dropped_on_a_mesh_vertex_gets_one_finite_contact() {
     assert!(bounced, "no rebound from the vertex");
     assert!(w.bodies.position[b].iter().all(|v| v.is_finite()));
 }
+
+/// A cohesive sphere pulled slowly off a triangulated plate holds on past first touch and lets go
+/// at the same largest attraction (3πγR) and break-off gap as on the analytic plane: the JKR neck
+/// with a mesh wall is followed across the gap.
+#[test]
+fn jkr_neck_with_a_mesh_wall_breaks_as_on_the_analytic_plane() {
+    let gamma = 0.2;
+    let pull = |mesh: bool| {
+        let mut w = World::new(table(1.0, 0.0, 0.0, gamma), Vec3::zeros());
+        let shape = if mesh {
+            WallShape::Mesh(std::sync::Arc::new(dem_core::mesh::plate(0.02, 0.02, 3, 3).unwrap()))
+        } else {
+            WallShape::Plane { point: Vec3::zeros(), normal: Vec3::z() }
+        };
+        w.add_wall(Wall { name: "floor".into(), shape, material: 1, motion: Motion::fixed() }).unwrap();
+        let q = dem_core::math::Quat::identity();
+        // Off the plate's centre, above the inside of a triangle.
+        let b = w
+            .add_body(
+                &[(Vec3::zeros(), R)],
+                1.0,
+                Vec3::repeat(1.0),
+                Vec3::new(1e-3, 2e-3, R - 1e-7),
+                q,
+                Vec3::zeros(),
+                0,
+                0,
+            )
+            .unwrap();
+        let (mut fmin, mut last_gap) = (0.0f64, 0.0);
+        for _ in 0..200_000 {
+            w.set_velocity(b, Vec3::new(0.0, 0.0, 1e-4));
+            w.step().unwrap();
+            let f = w.bodies.force[b].z;
+            if f != 0.0 {
+                fmin = fmin.min(f);
+                last_gap = w.bodies.position[b].z - R;
+            } else if w.bodies.position[b].z - R > 1e-5 {
+                break;
+            }
+        }
+        (fmin, last_gap)
+    };
+    let (f_plane, gap_plane) = pull(false);
+    let (f_mesh, gap_mesh) = pull(true);
+    let pull_off = 3.0 * std::f64::consts::PI * gamma * R;
+    within("plane: largest attraction", -f_plane, pull_off, 0.02);
+    assert!(gap_plane > 0.0, "the neck holds across a gap");
+    within("mesh: largest attraction", f_mesh, f_plane, 1e-6);
+    within("mesh: break-off gap", gap_mesh, gap_plane, 1e-6);
+}

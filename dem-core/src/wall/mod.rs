@@ -126,17 +126,20 @@ fn mesh_key(f: &MeshFeature) -> u32 {
 
 impl Placed {
     /// Every contact of a sphere with this wall into `out` (cleared first): at most one for the
-    /// analytic shapes, one per touched feature for a mesh (mesh contacts are reported on touch,
-    /// overlap > 0; walls carry no JKR cohesion across a gap here).
+    /// analytic shapes, one per feature within `range` of the surface for a mesh. A mesh is
+    /// searched with the sphere grown by `range`, so that a JKR neck held across a gap (overlap
+    /// down to the negative break-off overlap) is found as on an analytic wall.
     pub fn hits(&self, c: &Vec3, r: f64, range: f64, out: &mut Vec<WallHit>) {
         out.clear();
         match self {
-            Placed::Mesh(mesh, pose) => out.extend(sphere_contacts(mesh, pose, c, r).iter().map(|m| WallHit {
-                key: mesh_key(&m.element),
-                point: m.point,
-                normal: m.normal,
-                overlap: m.overlap,
-            })),
+            Placed::Mesh(mesh, pose) => {
+                out.extend(sphere_contacts(mesh, pose, c, r + range.max(0.0)).iter().map(|m| WallHit {
+                    key: mesh_key(&m.element),
+                    point: m.point,
+                    normal: m.normal,
+                    overlap: m.overlap - range.max(0.0),
+                }))
+            }
             _ => out.extend(self.hit(c, r, range)),
         }
     }
