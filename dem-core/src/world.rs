@@ -106,6 +106,41 @@ pub struct World {
     alarm: AtomicBool,
 }
 
+/// Half a kick of one body: velocity and angular momentum by `h` times its force and torque, with
+/// rolling friction (magnitude `roll` along −ω̂) that may stop a spin but never reverse it. False
+/// when the new velocities are not finite.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn half_kick(
+    h: f64,
+    v: &mut Vec3,
+    l: &mut Vec3,
+    w: &mut Vec3,
+    q: &Quat,
+    f: &Vec3,
+    t: &Vec3,
+    roll: f64,
+    m: f64,
+    inertia: &Vec3,
+) -> bool {
+    *v += f * (h / m);
+    let mut l_new = *l + t * h;
+    if roll > 0.0
+        && let Some(w_hat) = unit(w)
+    {
+        let w_free = Bodies::omega_from_momentum(q, inertia, &l_new);
+        let dl = -w_hat * (roll * h);
+        let dw = Bodies::omega_from_momentum(q, inertia, &dl);
+        let along = w_free.dot(&w_hat).max(0.0);
+        let brake = -dw.dot(&w_hat);
+        let s = if brake > along { along / brake } else { 1.0 };
+        l_new += dl * s;
+    }
+    *l = l_new;
+    *w = Bodies::omega_from_momentum(q, inertia, l);
+    (v.sum() + w.sum()).is_finite()
+}
+
 impl Clone for World {
     fn clone(&self) -> Self {
         World {
@@ -475,7 +510,7 @@ impl World {
             .collect();
         self.pair_out.clear();
         self.prepared = true;
-        self.compute_forces();
+        self.compute_forces(None);
         Ok(())
     }
 
@@ -502,8 +537,10 @@ impl World {
         moved || nl.builds == 0 || s.position.len() != nl.start.len().saturating_sub(1)
     }
 
-    /// Contact forces of the current configuration into body force, torque and rolling torque.
-    fn compute_forces(&mut self) {
+    /// Contact forces of the current configuration into body force, torque and rolling torque;
+    /// with `kick = Some(h)`, each body then gets the closing half kick of the step by `h` in the
+    /// same pass (its forces are final once its gather is done).
+    fn compute_forces(&mut self, kick: Option<f64>) {
         if self.update_sphere_positions() {
             self.neighbors.rebuild(&self.spheres.position, &self.spheres.radius, &self.spheres.body);
         }
@@ -573,119 +610,127 @@ impl World {
         // order. Wall contacts are kept per body, so each body's gather owns its state.
         let g = self.gravity;
         let bs = &self.body_spheres;
-        let b_pos = &self.bodies.position;
-        let b_vel = &self.bodies.velocity;
-        let b_omega = &self.bodies.angular_velocity;
-        let b_mass = &self.bodies.mass;
+        let alarm = &self.alarm;
+        let bd = &mut self.bodies;
         (
-            self.bodies.force.par_iter_mut(),
-            self.bodies.torque.par_iter_mut(),
-            self.bodies.rolling_torque.par_iter_mut(),
-            self.wall_contacts.par_iter_mut(),
-            self.wall_push.par_iter_mut(),
+            (bd.force.par_iter_mut(), bd.torque.par_iter_mut(), bd.rolling_torque.par_iter_mut()),
+            (self.wall_contacts.par_iter_mut(), self.wall_push.par_iter_mut()),
+            (bd.velocity.par_iter_mut(), bd.angular_momentum.par_iter_mut(), bd.angular_velocity.par_iter_mut()),
+            (bd.position.par_iter(), bd.orientation.par_iter(), bd.mass.par_iter(), bd.inertia.par_iter()),
         )
             .into_par_iter()
             .enumerate()
-            .for_each(|(b, (force, torque, roll, contacts, push))| {
-                let (mut f, mut t, mut r) = (g * b_mass[b], Vec3::zeros(), 0.0);
-                push.clear();
-                for c in contacts.iter_mut() {
-                    c.seen = false;
-                }
-                for s in bs[b] as usize..bs[b + 1] as usize {
-                    // The arm from the centre of mass to a contact point is the sphere's offset
-                    // less (rₛ − δ/2) along the normal; a plain sphere has no offset, and its
-                    // rolling-friction arm is then rₛ − δ/2 without a square root.
-                    let plain = spheres.offset[s] == Vec3::zeros();
-                    let offset = spheres.position[s] - b_pos[b];
-                    let rad = spheres.radius[s];
-                    for &(k, first) in &nl.entries[nl.start[s] as usize..nl.start[s + 1] as usize] {
-                        let o = &pairs_out[k as usize];
-                        let (fs, ns) = if first { (o.force, o.normal) } else { (-o.force, -o.normal) };
-                        let lever = rad - 0.5 * o.overlap;
-                        f += fs;
-                        if plain {
-                            t += (ns * -lever).cross(&fs);
-                            r += o.roll * lever;
-                        } else {
-                            let arm = offset - ns * lever;
-                            t += arm.cross(&fs);
-                            r += o.roll * arm.norm();
+            .for_each(
+                |(b, ((force, torque, roll), (contacts, push), (vel, mom, omega), (pos, q, mass, inertia)))| {
+                    let (mut f, mut t, mut r) = (g * *mass, Vec3::zeros(), 0.0);
+                    push.clear();
+                    for c in contacts.iter_mut() {
+                        c.seen = false;
+                    }
+                    for s in bs[b] as usize..bs[b + 1] as usize {
+                        // The arm from the centre of mass to a contact point is the sphere's offset
+                        // less (rₛ − δ/2) along the normal; a plain sphere has no offset, and its
+                        // rolling-friction arm is then rₛ − δ/2 without a square root.
+                        let plain = spheres.offset[s] == Vec3::zeros();
+                        let offset = spheres.position[s] - pos;
+                        let rad = spheres.radius[s];
+                        for &(k, first) in &nl.entries[nl.start[s] as usize..nl.start[s + 1] as usize] {
+                            let o = &pairs_out[k as usize];
+                            let (fs, ns) = if first { (o.force, o.normal) } else { (-o.force, -o.normal) };
+                            let lever = rad - 0.5 * o.overlap;
+                            f += fs;
+                            if plain {
+                                t += (ns * -lever).cross(&fs);
+                                r += o.roll * lever;
+                            } else {
+                                let arm = offset - ns * lever;
+                                t += arm.cross(&fs);
+                                r += o.roll * arm.norm();
+                            }
                         }
-                    }
-                    if walls.is_empty() {
-                        continue;
-                    }
-                    let x = spheres.position[s];
-                    let mat = spheres.material[s] as usize;
-                    for (w, wall) in walls.iter().enumerate() {
-                        let mut mesh_hits = Vec::new();
-                        let single;
-                        let hits: &[crate::wall::WallHit] = if let crate::wall::Placed::Mesh(..) = placed[w] {
-                            placed[w].hits(&x, rad, wall_range[w], &mut mesh_hits);
-                            &mesh_hits
-                        } else {
-                            single = placed[w].hit(&x, rad, wall_range[w]);
-                            single.as_slice()
-                        };
-                        let Some(c) = constants[mat * nmat + wall.material as usize] else { continue };
-                        for hit in hits {
-                            let found = contacts
-                                .iter()
-                                .position(|k| k.sphere == s as u32 && k.wall == w as u16 && k.key == hit.key);
-                            let idx = match found {
-                                Some(i) => i,
-                                // A sphere rolling from one triangle of a mesh onto the next keeps
-                                // its contact: an unclaimed contact of this sphere with this wall
-                                // from the last step is handed over, tangential history and all, so
-                                // a triangulated plane behaves as the analytic one.
-                                None if let Some(i) = contacts.iter().position(|k| {
-                                    k.sphere == s as u32 && k.wall == w as u16 && !k.seen && k.state.formed
-                                }) =>
-                                {
-                                    contacts[i].key = hit.key;
-                                    i
-                                }
-                                None => {
-                                    if hit.overlap < 0.0 {
-                                        continue; // not touching and no contact to keep
+                        if walls.is_empty() {
+                            continue;
+                        }
+                        let x = spheres.position[s];
+                        let mat = spheres.material[s] as usize;
+                        for (w, wall) in walls.iter().enumerate() {
+                            let mut mesh_hits = Vec::new();
+                            let single;
+                            let hits: &[crate::wall::WallHit] = if let crate::wall::Placed::Mesh(..) = placed[w] {
+                                placed[w].hits(&x, rad, wall_range[w], &mut mesh_hits);
+                                &mesh_hits
+                            } else {
+                                single = placed[w].hit(&x, rad, wall_range[w]);
+                                single.as_slice()
+                            };
+                            let Some(c) = constants[mat * nmat + wall.material as usize] else { continue };
+                            for hit in hits {
+                                let found = contacts
+                                    .iter()
+                                    .position(|k| k.sphere == s as u32 && k.wall == w as u16 && k.key == hit.key);
+                                let idx = match found {
+                                    Some(i) => i,
+                                    // A sphere rolling from one triangle of a mesh onto the next keeps
+                                    // its contact: an unclaimed contact of this sphere with this wall
+                                    // from the last step is handed over, tangential history and all, so
+                                    // a triangulated plane behaves as the analytic one.
+                                    None if let Some(i) = contacts.iter().position(|k| {
+                                        k.sphere == s as u32 && k.wall == w as u16 && !k.seen && k.state.formed
+                                    }) =>
+                                    {
+                                        contacts[i].key = hit.key;
+                                        i
                                     }
-                                    contacts.push(WallContact {
-                                        sphere: s as u32,
-                                        wall: w as u16,
-                                        key: hit.key,
-                                        state: ContactState::default(),
-                                        seen: false,
-                                    });
-                                    contacts.len() - 1
+                                    None => {
+                                        if hit.overlap < 0.0 {
+                                            continue; // not touching and no contact to keep
+                                        }
+                                        contacts.push(WallContact {
+                                            sphere: s as u32,
+                                            wall: w as u16,
+                                            key: hit.key,
+                                            state: ContactState::default(),
+                                            seen: false,
+                                        });
+                                        contacts.len() - 1
+                                    }
+                                };
+                                let arm = hit.point - pos;
+                                let v = *vel + omega.cross(&arm) - poses[w].velocity_at(&hit.point);
+                                let inp = ContactInput {
+                                    overlap: hit.overlap,
+                                    normal: hit.normal,
+                                    relative_velocity: v,
+                                    r_star: rad,
+                                    m_star: *mass,
+                                    dt,
+                                };
+                                let entry = &mut contacts[idx];
+                                entry.seen = true;
+                                if let Some(cf) = contact_force(&c, &inp, &mut entry.state) {
+                                    f += cf.force;
+                                    t += arm.cross(&cf.force);
+                                    r += rolling::torque_magnitude(
+                                        c.rolling_friction,
+                                        cf.elastic_normal_force,
+                                        arm.norm(),
+                                    );
+                                    push.push(WallPush { wall: w as u16, force: cf.force, point: hit.point });
                                 }
-                            };
-                            let arm = hit.point - b_pos[b];
-                            let v = b_vel[b] + b_omega[b].cross(&arm) - poses[w].velocity_at(&hit.point);
-                            let inp = ContactInput {
-                                overlap: hit.overlap,
-                                normal: hit.normal,
-                                relative_velocity: v,
-                                r_star: rad,
-                                m_star: b_mass[b],
-                                dt,
-                            };
-                            let entry = &mut contacts[idx];
-                            entry.seen = true;
-                            if let Some(cf) = contact_force(&c, &inp, &mut entry.state) {
-                                f += cf.force;
-                                t += arm.cross(&cf.force);
-                                r += rolling::torque_magnitude(c.rolling_friction, cf.elastic_normal_force, arm.norm());
-                                push.push(WallPush { wall: w as u16, force: cf.force, point: hit.point });
                             }
                         }
                     }
-                }
-                contacts.retain(|c| c.seen && c.state.formed);
-                *force = f;
-                *torque = t;
-                *roll = r;
-            });
+                    contacts.retain(|c| c.seen && c.state.formed);
+                    *force = f;
+                    *torque = t;
+                    *roll = r;
+                    if let Some(h) = kick
+                        && !half_kick(h, vel, mom, omega, q, &f, &t, r, *mass, inertia)
+                    {
+                        alarm.store(true, Ordering::Relaxed);
+                    }
+                },
+            );
 
         self.wall_force.iter_mut().for_each(|f| *f = Vec3::zeros());
         self.wall_torque.iter_mut().for_each(|t| *t = Vec3::zeros());
@@ -699,10 +744,10 @@ impl World {
         }
     }
 
-    /// Half a kick: velocities and angular momenta by `h` times the current forces, with rolling
-    /// friction that may stop a spin but never reverse it; then, with `drift = Some(dt)`, positions
-    /// and orientations by one step at the new velocities (one pass over the bodies for both).
-    fn kick(&mut self, h: f64, drift: Option<f64>) {
+    /// The opening half kick of a step (velocities and angular momenta by `h` times the current
+    /// forces, see [`half_kick`]) and the drift of positions and orientations by `dt` at the new
+    /// velocities, in one pass over the bodies.
+    fn kick_and_drift(&mut self, h: f64, dt: f64) {
         let alarm = &self.alarm;
         let b = &mut self.bodies;
         (
@@ -719,34 +764,17 @@ impl World {
         )
             .into_par_iter()
             .for_each(|(v, l, w, q, x, f, t, roll, m, inertia)| {
-                *v += f * (h / m);
-                let mut l_new = *l + t * h;
-                if *roll > 0.0
-                    && let Some(w_hat) = unit(w)
-                {
-                    let w_free = Bodies::omega_from_momentum(q, inertia, &l_new);
-                    let dl = -w_hat * (roll * h);
-                    let dw = Bodies::omega_from_momentum(q, inertia, &dl);
-                    let along = w_free.dot(&w_hat).max(0.0);
-                    let brake = -dw.dot(&w_hat);
-                    let s = if brake > along { along / brake } else { 1.0 };
-                    l_new += dl * s;
-                }
-                *l = l_new;
-                *w = Bodies::omega_from_momentum(q, inertia, l);
-                if !(v.sum() + w.sum()).is_finite() {
+                if !half_kick(h, v, l, w, q, f, t, *roll, *m, inertia) {
                     alarm.store(true, Ordering::Relaxed);
                 }
-                if let Some(dt) = drift {
-                    *x += *v * dt;
-                    // q̇ = ½(0, ω)⊗q, one step and renormalised: no trigonometry per body and step.
-                    let hq = 0.5 * dt;
-                    let qi = q.into_inner();
-                    let dq = nalgebra::Quaternion::new(0.0, w.x * hq, w.y * hq, w.z * hq) * qi;
-                    let qn = qi + dq;
-                    *q = Quat::new_unchecked(qn * (1.0 / qn.norm()));
-                    *w = Bodies::omega_from_momentum(q, inertia, l);
-                }
+                *x += *v * dt;
+                // q̇ = ½(0, ω)⊗q, one step and renormalised: no trigonometry per body and step.
+                let hq = 0.5 * dt;
+                let qi = q.into_inner();
+                let dq = nalgebra::Quaternion::new(0.0, w.x * hq, w.y * hq, w.z * hq) * qi;
+                let qn = qi + dq;
+                *q = Quat::new_unchecked(qn * (1.0 / qn.norm()));
+                *w = Bodies::omega_from_momentum(q, inertia, l);
             });
     }
 
@@ -793,11 +821,10 @@ impl World {
             })?;
         }
         let dt = self.time_step();
-        self.kick(0.5 * dt, Some(dt));
+        self.kick_and_drift(0.5 * dt, dt);
         self.time += dt;
         self.step += 1;
-        self.compute_forces();
-        self.kick(0.5 * dt, None);
+        self.compute_forces(Some(0.5 * dt));
         match self.divergence() {
             Some((particle, reason)) => Err(RunOutcome::Diverged { at_step: self.step, particle, reason }),
             None => Ok(()),
