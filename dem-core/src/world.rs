@@ -439,8 +439,8 @@ impl World {
 
     /// Number of active contacts (pairs and walls).
     pub fn contact_count(&self) -> usize {
-        self.neighbors.state.iter().filter(|s| s.formed).count()
-            + self.wall_contacts.iter().map(|w| w.iter().filter(|c| c.state.formed).count()).sum::<usize>()
+        self.neighbors.state.iter().filter(|s| s.formed()).count()
+            + self.wall_contacts.iter().map(|w| w.iter().filter(|c| c.state.formed()).count()).sum::<usize>()
     }
 
     /// The sphere–sphere contacts in force this step, in neighbour-list order.
@@ -450,7 +450,7 @@ impl World {
             .iter()
             .zip(&self.neighbors.state)
             .zip(&self.pair_out)
-            .filter(|((_, st), _)| st.formed)
+            .filter(|((_, st), _)| st.formed())
             .map(|((p, _), o)| SphereContact {
                 spheres: [p[0] as usize, p[1] as usize],
                 bodies: [self.spheres.body[p[0] as usize] as usize, self.spheres.body[p[1] as usize] as usize],
@@ -561,7 +561,7 @@ impl World {
                 let d = spheres.position[i] - spheres.position[j];
                 let (ri, rj) = (spheres.radius[i], spheres.radius[j]);
                 let dist2 = d.norm_squared();
-                if !st.formed && dist2 >= (ri + rj) * (ri + rj) {
+                if !st.formed() && dist2 >= (ri + rj) * (ri + rj) {
                     *out = PairOut::default();
                     return;
                 }
@@ -675,7 +675,7 @@ impl World {
                                     // from the last step is handed over, tangential history and all, so
                                     // a triangulated plane behaves as the analytic one.
                                     None if let Some(i) = contacts.iter().position(|k| {
-                                        k.sphere == s as u32 && k.wall == w as u16 && !k.seen && k.state.formed
+                                        k.sphere == s as u32 && k.wall == w as u16 && !k.seen && k.state.formed()
                                     }) =>
                                     {
                                         contacts[i].key = hit.key;
@@ -720,7 +720,7 @@ impl World {
                             }
                         }
                     }
-                    contacts.retain(|c| c.seen && c.state.formed);
+                    contacts.retain(|c| c.seen && c.state.formed());
                     *force = f;
                     *torque = t;
                     *roll = r;

@@ -74,17 +74,38 @@ pub struct ContactInput {
     pub dt: f64,
 }
 
-/// What persists in a contact from step to step.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// What persists in a contact from step to step: 32 bytes, because every listed pair's state is
+/// streamed through memory every step. The warm start and the break-off overlap are kept in single
+/// precision (a warm start needs no more, and 1e-7 of the break-off gap is far below physics).
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactState {
     /// Tangential spring displacement, m, in the tangent plane.
     pub tangential: Vec3,
     /// √a of the last step, m^½ (warm start of the JKR solve).
-    pub root_contact_radius: f64,
-    /// The overlap below which this contact breaks, m (≤ 0), fixed when it forms.
-    pub breakoff: f64,
+    pub root_contact_radius: f32,
+    /// The overlap below which this contact breaks, m (≤ 0), fixed when it forms; positive while
+    /// the contact has not formed.
+    breakoff: f32,
+}
+
+impl Default for ContactState {
+    /// A contact that has not formed.
+    fn default() -> Self {
+        ContactState { tangential: Vec3::zeros(), root_contact_radius: 0.0, breakoff: 1.0 }
+    }
+}
+
+impl ContactState {
     /// The contact has formed (touched) and not yet broken.
-    pub formed: bool,
+    #[inline]
+    pub fn formed(&self) -> bool {
+        self.breakoff <= 0.0
+    }
+
+    /// The overlap below which this formed contact breaks, m (≤ 0).
+    pub fn breakoff(&self) -> f64 {
+        f64::from(self.breakoff)
+    }
 }
 
 /// The force of a contact on body i.
@@ -108,21 +129,23 @@ pub struct ContactForce {
 #[inline]
 pub fn contact_force(c: &PairConstants, inp: &ContactInput, state: &mut ContactState) -> Option<ContactForce> {
     let delta = inp.overlap;
-    if !state.formed {
+    if !state.formed() {
         if delta < 0.0 {
             return None;
         }
-        *state = ContactState { formed: true, breakoff: c.breakoff_overlap(inp.r_star), ..ContactState::default() };
-    } else if delta < state.breakoff {
+        // Without cohesion the break-off overlap is 0, which still reads as formed.
+        let breakoff = (c.breakoff_overlap(inp.r_star) as f32).min(0.0);
+        *state = ContactState { breakoff, ..ContactState::default() };
+    } else if delta < state.breakoff() {
         *state = ContactState::default();
         return None;
     }
     let root_a = if c.adhesion > 0.0 {
-        jkr::root_contact_radius(delta, inp.r_star, c.adhesion, state.root_contact_radius)
+        jkr::root_contact_radius(delta, inp.r_star, c.adhesion, f64::from(state.root_contact_radius))
     } else {
         (inp.r_star * delta.max(0.0)).sqrt().sqrt()
     };
-    state.root_contact_radius = root_a;
+    state.root_contact_radius = root_a as f32;
     let a = root_a * root_a;
     let n = inp.normal;
     let f_el = jkr::force_from_root(root_a, inp.r_star, c.e_star, c.jkr_attraction);
@@ -188,6 +211,12 @@ mod tests {
     }
 
     #[test]
+    fn contact_state_fits_half_a_cache_line() {
+        assert_eq!(std::mem::size_of::<ContactState>(), 32);
+        assert!(!ContactState::default().formed());
+    }
+
+    #[test]
     fn static_hertz_force_is_four_thirds_e_star_root_r_delta_three_halves() {
         let c = constants(0.5, 0.5, 0.0);
         let mut s = ContactState::default();
@@ -222,6 +251,6 @@ mod tests {
         let f = contact_force(&c, &input(0.5 * dc, Vec3::zeros()), &mut s).unwrap();
         assert!(f.normal_force < 0.0, "attraction past first touch");
         assert!(contact_force(&c, &input(1.001 * dc, Vec3::zeros()), &mut s).is_none());
-        assert!(!s.formed);
+        assert!(!s.formed());
     }
 }
