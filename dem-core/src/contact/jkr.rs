@@ -20,19 +20,13 @@ pub fn contact_radius(delta: f64, r_star: f64, e_star: f64, gamma: f64, warm: f6
     if gamma <= 0.0 {
         return (r_star * delta.max(0.0)).sqrt();
     }
-    contact_radius_with(delta, r_star, adhesion_constant(e_star, gamma), warm)
+    let s = root_contact_radius(delta, r_star, adhesion_constant(e_star, gamma), warm.max(0.0).sqrt());
+    s * s
 }
 
 /// c = √(4πγ/E*), the constant of the JKR overlap law δ = a²/R* − c·√a (m^½).
 pub fn adhesion_constant(e_star: f64, gamma: f64) -> f64 {
     (4.0 * std::f64::consts::PI * gamma / e_star).sqrt()
-}
-
-/// [`contact_radius`] with the adhesion constant `c` > 0 precomputed.
-#[inline]
-pub fn contact_radius_with(delta: f64, r_star: f64, c: f64, warm: f64) -> f64 {
-    let s = root_contact_radius(delta, r_star, c, warm.max(0.0).sqrt());
-    s * s
 }
 
 /// √a, the square root of the contact radius, for overlap `delta` ≥ δ_c (the engine's hot path:
@@ -76,8 +70,7 @@ pub fn root_contact_radius(delta: f64, r_star: f64, c: f64, warm_root: f64) -> f
 /// The JKR normal force at contact radius `a`, N, positive when repulsive.
 #[inline]
 pub fn force(a: f64, r_star: f64, e_star: f64, gamma: f64) -> f64 {
-    let a32 = a * a.sqrt();
-    4.0 * e_star * a32 * a32 / (3.0 * r_star) - 4.0 * (std::f64::consts::PI * gamma * e_star).sqrt() * a32
+    force_from_root(a.sqrt(), r_star, e_star, 4.0 * (std::f64::consts::PI * gamma * e_star).sqrt())
 }
 
 /// The JKR normal force from √a, N: 4E*a³/(3R*) − k·a^{3/2} with `k` = 4√(πγE*) precomputed.
