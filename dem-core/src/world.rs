@@ -23,6 +23,11 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// and fast pours alike (LIGGGHTS users typically take 0.1–0.5 R).
 pub const SKIN_FRACTION: f64 = 0.25;
 
+/// Overlap, as a fraction of the smaller radius, beyond which a run is declared diverged by
+/// default: half a radius is far beyond any overlap of a sane gravity flow (a few percent), and
+/// reached only when the time step is too long or particles were created inside each other.
+pub const DEFAULT_OVERLAP_LIMIT: f64 = 0.5;
+
 /// The contact of one sphere with one wall feature, kept from step to step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct WallContact {
@@ -104,6 +109,8 @@ pub struct World {
     pub step: u64,
     prepared: bool,
     alarm: AtomicBool,
+    /// Overlap, as a fraction of the smaller radius, beyond which a run is declared diverged.
+    overlap_limit: f64,
 }
 
 /// Half a kick of one body: velocity and angular momentum by `h` times its force and torque, with
@@ -163,6 +170,7 @@ impl Clone for World {
             step: self.step,
             prepared: self.prepared,
             alarm: AtomicBool::new(self.alarm.load(Ordering::Relaxed)),
+            overlap_limit: self.overlap_limit,
         }
     }
 }
@@ -190,6 +198,7 @@ impl World {
             step: 0,
             prepared: false,
             alarm: AtomicBool::new(false),
+            overlap_limit: DEFAULT_OVERLAP_LIMIT,
         }
     }
 
@@ -413,6 +422,18 @@ impl World {
             .reduce(f64::min)
     }
 
+    /// Sets the overlap, as a fraction of the smaller radius (0, 1], beyond which the run is
+    /// declared diverged (default [`DEFAULT_OVERLAP_LIMIT`]). Fast impacts on soft particles
+    /// (a soil-throwing knife at 6 m/s on a 2.7 MPa soil) overlap by a third of a radius in a
+    /// single Hertz impact, whatever the particle size, and need a higher limit.
+    pub fn set_overlap_limit(&mut self, fraction: f64) -> Result<()> {
+        if !(fraction.is_finite() && fraction > 0.0 && fraction <= 1.0) {
+            return Err(DemError::invalid("overlap_limit", format!("must lie in (0, 1], got {fraction}")));
+        }
+        self.overlap_limit = fraction;
+        Ok(())
+    }
+
     /// Sets the time step; a step above the Rayleigh estimate is refused.
     pub fn set_time_step(&mut self, dt: f64) -> Result<()> {
         if !(dt.is_finite() && dt > 0.0) {
@@ -548,9 +569,10 @@ impl World {
         let nmat = self.materials.len();
         let (bodies, spheres, constants) = (&self.bodies, &self.spheres, &self.constants);
         self.pair_out.resize(self.neighbors.pairs.len(), PairOut::default());
-        // Set when some pair overlaps by more than half a radius; only then does `divergence` scan.
+        // Set when some pair overlaps beyond the limit; only then does `divergence` scan.
         // A flag, not a sum: which particle is reported is still decided by an ordered scan.
         let alarm = &self.alarm;
+        let limit = self.overlap_limit;
         self.neighbors
             .pairs
             .par_iter()
@@ -571,7 +593,7 @@ impl World {
                 };
                 let dist = dist2.sqrt();
                 let overlap = ri + rj - dist;
-                if overlap > 0.5 * ri.min(rj) {
+                if overlap > limit * ri.min(rj) {
                     alarm.store(true, Ordering::Relaxed);
                 }
                 let n = if dist > 0.0 { d * (1.0 / dist) } else { Vec3::z() };
@@ -797,14 +819,14 @@ impl World {
         let pairs = &self.neighbors.pairs;
         if let Some(k) = (0..pairs.len()).into_par_iter().find_first(|&k| {
             let [i, j] = pairs[k];
-            self.pair_out[k].overlap > 0.5 * s.radius[i as usize].min(s.radius[j as usize])
+            self.pair_out[k].overlap > self.overlap_limit * s.radius[i as usize].min(s.radius[j as usize])
         }) {
             let [i, j] = pairs[k];
             return Some((
                 s.body[i as usize] as usize,
                 format!(
-                    "overlap {:.3e} m with body {} exceeds half the smaller radius (time step too large or particles created overlapping)",
-                    self.pair_out[k].overlap, s.body[j as usize]
+                    "overlap {:.3e} m with body {} exceeds {} of the smaller radius (time step too large or particles created overlapping)",
+                    self.pair_out[k].overlap, s.body[j as usize], self.overlap_limit
                 ),
             ));
         }

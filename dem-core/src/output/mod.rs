@@ -110,6 +110,16 @@ impl RunProgress<'_> {
     }
 }
 
+/// Why a progress callback ends a run early.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stop {
+    /// The run has reached its goal (a pile at rest, a sample sliding): it ends as
+    /// [`RunOutcome::Finished`].
+    Done,
+    /// The run was asked to stop: it ends as [`RunOutcome::Cancelled`].
+    Cancel,
+}
+
 /// Body and field of the first body whose state is not finite.
 fn non_finite(world: &World) -> Option<usize> {
     let b = &world.bodies;
@@ -192,15 +202,15 @@ impl Snapshots {
 
 /// Runs `world` (built from `scenario`) to the scenario's duration, writing the outputs into
 /// `out_dir` (created when missing; see the module doc). `progress` is called after every step
-/// and may stop the run with [`ControlFlow::Break`], which ends it as
-/// [`RunOutcome::Cancelled`]. A diverged run is not an error: its summary says
+/// and may end the run with [`ControlFlow::Break`]: [`Stop::Done`] ends it as
+/// [`RunOutcome::Finished`], [`Stop::Cancel`] as [`RunOutcome::Cancelled`]. A diverged run is not an error: its summary says
 /// [`RunOutcome::Diverged`]. Errors are files that cannot be written and probes naming bodies
 /// that do not exist.
 pub fn run_scenario(
     world: &mut World,
     scenario: &Scenario,
     out_dir: &Path,
-    mut progress: impl FnMut(&RunProgress<'_>) -> ControlFlow<()>,
+    mut progress: impl FnMut(&RunProgress<'_>) -> ControlFlow<Stop>,
 ) -> Result<RunSummary, OutputError> {
     let duration = scenario.simulation.duration;
     let out = &scenario.output;
@@ -254,8 +264,10 @@ pub fn run_scenario(
             break o;
         }
         let p = RunProgress { world, duration, elapsed: clock.elapsed() };
-        if progress(&p).is_break() {
-            break RunOutcome::Cancelled { at_step: world.step };
+        match progress(&p) {
+            ControlFlow::Continue(()) => {}
+            ControlFlow::Break(Stop::Done) => break RunOutcome::Finished { steps: world.step - start_step },
+            ControlFlow::Break(Stop::Cancel) => break RunOutcome::Cancelled { at_step: world.step },
         }
     };
     if !matches!(outcome, RunOutcome::Diverged { .. }) {
