@@ -27,6 +27,8 @@ enum Command {
     Bench(cmd::bench::BenchArgs),
     /// Run a DEM scenario file (TOML or JSON) and write VTK snapshots and CSV time series.
     Run(cmd::run::RunArgs),
+    /// Run a calibration trial (repose, slide, field) and measure it automatically.
+    Trial(cmd::trial::TrialArgs),
 }
 
 fn main() -> ExitCode {
@@ -37,6 +39,7 @@ fn main() -> ExitCode {
         Command::Optimize(args) => cmd::optimize::run(args),
         Command::Bench(args) => cmd::bench::run(args),
         Command::Run(args) => cmd::run::run(args),
+        Command::Trial(args) => cmd::trial::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -5,3 +5,4 @@ pub mod design;
 pub mod fit;
 pub mod optimize;
 pub mod run;
+pub mod trial;

@@ -1,0 +1,128 @@
+//! The trials end to end: real DEM runs, measured automatically.
+//!
+//! The default suite runs the tiny preset (seconds per run). The trend checks run the quick
+//! preset with replicate seeds and take several minutes in a release build:
+//! `cargo test --release -p demcal-trials --test trials -- --ignored`.
+
+use std::ops::ControlFlow;
+use std::path::PathBuf;
+use trials::trial::slide::{SlideSetup, run_with};
+use trials::{Measurement, Preset, SoilParams, TrialConfig, TrialKind, TrialReport, run_trial};
+
+fn dir(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("demcal-trials-{}-{name}", std::process::id()))
+}
+
+fn out_dir(name: &str) -> PathBuf {
+    let d = dir(name);
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn run(kind: TrialKind, preset: Preset, params: SoilParams, seed: u64, threads: usize, name: &str) -> TrialReport {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let mut reports = 0;
+    let mut progress = |_: &trials::Progress| {
+        reports += 1;
+        ControlFlow::Continue(())
+    };
+    let out = out_dir(name);
+    let report = pool.install(|| {
+        let mut cfg = TrialConfig { preset, params, seed, out_dir: out.clone(), vtk: false, progress: &mut progress };
+        run_trial(kind, &mut cfg).unwrap()
+    });
+    assert!(reports > 0, "progress was reported");
+    report
+}
+
+#[test]
+fn slide_trial_is_reproducible_by_seed_whatever_the_thread_count_and_reports_its_cost() {
+    let p = SoilParams::default();
+    let a = run(TrialKind::Slide, Preset::Tiny, p, 3, 1, "slide-a");
+    let b = run(TrialKind::Slide, Preset::Tiny, p, 3, 2, "slide-b");
+    assert!(a.response.is_some(), "{:?}", a.error);
+    assert_eq!(a.response, b.response);
+    assert_eq!(a.run.steps, b.run.steps);
+    assert!(a.run.particles > 10 && a.run.spheres > a.run.particles && a.run.wall_time_s > 0.0);
+    let out = dir("slide-a");
+    assert!(out.join("slide.svg").is_file() && out.join("result.json").is_file());
+    let svg = std::fs::read_to_string(out.join("slide.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("onset"));
+}
+
+#[test]
+fn rigid_sample_slides_at_atan_of_the_soil_steel_friction() {
+    // Soil–soil far stickier than soil–steel and no rolling: the sample slides as a block.
+    let mut p = SoilParams::default();
+    for (name, value) in [
+        ("soil_soil.static_friction", 1.0),
+        ("soil_soil.surface_energy", 1.0),
+        ("soil_steel.rolling_friction", 0.0),
+        ("soil_soil.rolling_friction", 0.3),
+    ] {
+        p.set(name, value).unwrap();
+    }
+    for mu in [0.3, 0.589] {
+        p.set("soil_steel.static_friction", mu).unwrap();
+        let out = out_dir(&format!("rigid-{mu}"));
+        let mut progress = |_: &trials::Progress| ControlFlow::Continue(());
+        let mut cfg =
+            TrialConfig { preset: Preset::Tiny, params: p, seed: 5, out_dir: out, vtk: false, progress: &mut progress };
+        let setup = SlideSetup { tilt_rate_deg_s: 5.0, ..SlideSetup::for_preset(Preset::Tiny) };
+        let r = run_with(&mut cfg, setup).unwrap();
+        let angle = r.response.unwrap_or_else(|| panic!("no slide at μ = {mu}: {:?}", r.error));
+        let want = mu.atan().to_degrees();
+        assert!((angle - want).abs() < 1.5, "μ = {mu}: slid at {angle:.2}°, atan μ = {want:.2}°");
+    }
+}
+
+#[test]
+fn repose_trial_is_reproducible_and_measures_a_pile_on_the_quick_preset() {
+    let p = SoilParams::default();
+    let a = run(TrialKind::Repose, Preset::Quick, p, 2, 2, "repose-a");
+    let Some(Measurement::Repose(m)) = &a.measurement else { panic!("no pile measured: {:?}", a.error) };
+    assert!((15.0..60.0).contains(&m.mean_deg), "{}", m.mean_deg);
+    assert!(m.height_m > 0.01 && m.base_radius_m > m.height_m);
+    let svg = std::fs::read_to_string(dir("repose-a").join("pile.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && !svg.contains("NaN"));
+}
+
+/// The mean and the standard error of the repose angle at these parameters over `seeds`.
+fn repose_angles(p: SoilParams, seeds: &[u64], name: &str) -> (f64, f64) {
+    let a: Vec<f64> = seeds
+        .iter()
+        .map(|&s| run(TrialKind::Repose, Preset::Quick, p, s, 2, &format!("{name}-{s}")).response.expect("a pile"))
+        .collect();
+    let n = a.len() as f64;
+    let mean = a.iter().sum::<f64>() / n;
+    let sd = (a.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+    (mean, sd / n.sqrt())
+}
+
+fn assert_rising(name: &str, levels: &[f64]) {
+    let seeds = [1, 2, 3];
+    let results: Vec<(f64, f64)> = levels
+        .iter()
+        .map(|&v| {
+            let mut p = SoilParams::default();
+            p.set(name, v).unwrap();
+            repose_angles(p, &seeds, &format!("{name}-{v}"))
+        })
+        .collect();
+    eprintln!("{name}: {results:?}");
+    let (lo, hi) = (results[0], results[results.len() - 1]);
+    // The rise from the lowest to the highest level beats twice the combined standard error.
+    assert!(hi.0 - lo.0 > 2.0 * (lo.1.hypot(hi.1)), "{name}: {results:?}");
+}
+
+#[test]
+#[ignore = "quick-preset trend with replicate seeds: minutes; run with --ignored in release"]
+fn repose_angle_rises_with_rolling_friction() {
+    assert_rising("soil_soil.rolling_friction", &[0.01, 0.155, 0.3]);
+}
+
+#[test]
+#[ignore = "quick-preset trend with replicate seeds: minutes; run with --ignored in release"]
+fn repose_angle_rises_with_surface_energy() {
+    assert_rising("soil_soil.surface_energy", &[0.1, 0.2, 0.3]);
+}
