@@ -80,11 +80,23 @@ fn rigid_sample_slides_at_atan_of_the_soil_steel_friction() {
 fn repose_trial_is_reproducible_and_measures_a_pile_on_the_quick_preset() {
     let p = SoilParams::default();
     let a = run(TrialKind::Repose, Preset::Quick, p, 2, 2, "repose-a");
+    let b = run(TrialKind::Repose, Preset::Quick, p, 2, 1, "repose-b");
+    assert_eq!(a.response, b.response, "the same seed gives the same pile on 1 and 2 threads");
     let Some(Measurement::Repose(m)) = &a.measurement else { panic!("no pile measured: {:?}", a.error) };
     assert!((15.0..60.0).contains(&m.mean_deg), "{}", m.mean_deg);
     assert!(m.height_m > 0.01 && m.base_radius_m > m.height_m);
     let svg = std::fs::read_to_string(dir("repose-a").join("pile.svg")).unwrap();
     assert!(svg.starts_with("<svg") && !svg.contains("NaN"));
+}
+
+#[test]
+fn field_trial_moves_deeper_layers_farther_along_the_machine_direction() {
+    let r = run(TrialKind::Field, Preset::Tiny, SoilParams::default(), 1, 2, "field");
+    let Some(Measurement::Field(m)) = &r.measurement else { panic!("no field measurement: {:?}", r.error) };
+    let forward = |tag: u32| m.layers.iter().find(|l| l.tag == tag).expect("three layers").mean_abs_forward_m;
+    assert!(forward(2) > forward(0), "deep {} m against shallow {} m", forward(2), forward(0));
+    assert!(m.layers.iter().all(|l| l.count > 20 && l.share_displaced > 0.5));
+    assert!(dir("field").join("layers.svg").is_file());
 }
 
 /// The mean and the standard error of the repose angle at these parameters over `seeds`.

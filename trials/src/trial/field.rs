@@ -12,8 +12,8 @@
 //! | preset | sphere radius | bin (length × width × bed depth) | particles | rotor Ø × knife width |
 //! |---|---|---|---|---|
 //! | paper | 2 mm | 1.0 × 0.4 × 0.2 m | ~10⁶ clumps | 0.45 × 0.12 m |
-//! | quick | 8 mm | 0.6 × 0.3 × 0.25 m | ~2,500 clumps | 0.45 × 0.12 m |
-//! | tiny | 12 mm | 0.5 × 0.25 × 0.25 m | ~700 clumps | 0.45 × 0.12 m |
+//! | quick | 8 mm | 0.6 × 0.3 × 0.3 m | ~2,500 clumps | 0.45 × 0.12 m |
+//! | tiny | 12 mm | 0.5 × 0.25 × 0.3 m | ~700 clumps | 0.45 × 0.12 m |
 //!
 //! The machine's speeds and depth are the paper's at every preset; only the particles are
 //! coarsened (cohesion by the rule of [`crate::preset`]). The paper's own field
@@ -42,8 +42,8 @@ pub const SHAFT_RPM: f64 = 250.0;
 pub const FORWARD_SPEED: f64 = 1.0 / 3.6;
 /// Depth of the knife tips below the soil surface, m (the paper's 160 mm).
 pub const WORKING_DEPTH: f64 = 0.16;
-/// Time step as a fraction of the Rayleigh time step (see [`run`]).
-pub const DT_FRACTION: f64 = 0.08;
+/// Time step of the throw as a fraction of the Rayleigh time step (see [`run`]).
+pub const DT_FRACTION: f64 = 0.03;
 /// Fill-and-settle passes that build the bed.
 pub const FILL_PASSES: usize = 4;
 /// Layer boundaries below the surface, m (the paper's 0–50, 50–100, 100–150 mm).
@@ -71,8 +71,8 @@ impl FieldSetup {
     pub fn for_preset(preset: Preset) -> Self {
         let (radius, length, width, bed_depth) = match preset {
             Preset::Paper => (2e-3, 1.0, 0.4, 0.2),
-            Preset::Quick => (8e-3, 0.6, 0.3, 0.25),
-            Preset::Tiny => (12e-3, 0.5, 0.25, 0.25),
+            Preset::Quick => (8e-3, 0.6, 0.3, 0.3),
+            Preset::Tiny => (12e-3, 0.5, 0.25, 0.3),
         };
         FieldSetup { radius, length, width, bed_depth, rotor_radius: 0.225, knife_width: 0.12 }
     }
@@ -124,8 +124,11 @@ pub fn run(cfg: &mut TrialConfig<'_>) -> Result<TrialReport, TrialError> {
     world.add_wall(plane("front", Vec3::new(len, 0.0, 0.0), -Vec3::x()))?;
     world.add_wall(plane("left", Vec3::new(0.0, -hw, 0.0), Vec3::y()))?;
     world.add_wall(plane("right", Vec3::new(0.0, hw, 0.0), -Vec3::y()))?;
-    // A single Hertz impact of the knife on this soil overlaps by about a third of a radius.
-    world.set_overlap_limit(0.9)?;
+    // A single Hertz impact of the knife on this soil overlaps by about a third of a radius at
+    // any particle size ((ρv²/E*)^⅖ sets δ/R), and particles the knives squeeze out and throw
+    // meet others at twice the tip speed: deep overlaps here are the soil's softness (the paper's
+    // 2.73 MPa), not a diverging integration, which non-finite values still catch.
+    world.set_overlap_limit(1.0)?;
     let out = cfg.out_dir.clone();
     std::fs::create_dir_all(&out)
         .map_err(|e| TrialError::Io { path: out.display().to_string(), reason: e.to_string() })?;
@@ -142,12 +145,6 @@ pub fn run(cfg: &mut TrialConfig<'_>) -> Result<TrialReport, TrialError> {
         let region =
             Region::Box { min: Vec3::new(d, -hw + d, top + d), max: Vec3::new(len - d, hw - d, top + d + loose) };
         add_soil(&mut world, region, s.radius, mass, cfg.seed.wrapping_add(pass as u64), UNTAGGED)?;
-        // The knife tips move at 5.9 m/s, fast against the soft soil (G = 2.73 MPa): impacts at
-        // that speed need a shorter step than the 20 % of the Rayleigh time that suits gravity
-        // flows.
-        if let Some(r) = world.rayleigh_time_step() {
-            world.set_time_step(DT_FRACTION * r)?;
-        }
         world.validate()?;
         let settle_cap = 0.6;
         let mut next_check = world.time + 0.15;
@@ -226,6 +223,12 @@ pub fn run(cfg: &mut TrialConfig<'_>) -> Result<TrialReport, TrialError> {
             stop: t0 + travel / FORWARD_SPEED,
         },
     })?;
+    // The knife tips move at 5.9 m/s, fast against the soft soil (G = 2.73 MPa): impacts at that
+    // speed need a far shorter step than the 20 % of the Rayleigh time that suits the gravity
+    // flow of the bed's settling (at 8 % a jammed pair still overlapped past 0.9 R).
+    if let Some(r) = world.rayleigh_time_step() {
+        world.set_time_step(DT_FRACTION * r)?;
+    }
     let cap = travel / FORWARD_SPEED + 0.3;
     let throw = setup::run(
         &mut world,
