@@ -10,8 +10,12 @@
 //! | preset | sphere radius | cylinder Ø × height | soil mass | particles |
 //! |---|---|---|---|---|
 //! | paper | 1 mm | 70 × 220 mm | 700 g (the paper's) | ~50,000 clumps |
-//! | quick | 2 mm | 50 × 120 mm | 60 g | ~500 clumps |
+//! | quick | 2 mm | 40 × 160 mm | 90 g | ~1,000 clumps |
 //! | tiny | 2 mm | 30 × 60 mm | 8 g | ~70 clumps |
+//!
+//! The quick cylinder is narrow and tall so that its column keeps a height of about twice its
+//! diameter, as the paper's does: a squat column (50 mm wide, 45 mm tall) slumps only at its
+//! edge and leaves a flat-topped mesa whose flanks are too short to measure.
 //!
 //! At the paper's scale the particle density (1061.4 kg/m³, the paper's bulk value) and the
 //! factory's loose random packing need a column taller than the 220 mm cylinder for 700 g; the
@@ -65,9 +69,9 @@ impl ReposeSetup {
             },
             Preset::Quick => ReposeSetup {
                 radius: 2e-3,
-                cylinder_diameter: 0.05,
-                cylinder_height: 0.12,
-                mass: 0.06,
+                cylinder_diameter: 0.04,
+                cylinder_height: 0.16,
+                mass: 0.09,
                 lift_speed: 0.1,
                 settle_cap: 0.6,
                 rest_cap: 1.0,
