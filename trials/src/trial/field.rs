@@ -21,7 +21,7 @@
 //! one pass of the rotor the bin holds.
 
 use super::repose::{combine, finish};
-use super::{TrialConfig, rms_speed};
+use super::{TrialConfig, until_still};
 use crate::error::TrialError;
 use crate::measure::{FieldParams, UNTAGGED, depth_layers, measure_field};
 use crate::picture::field_svg;
@@ -147,7 +147,7 @@ pub fn run(cfg: &mut TrialConfig<'_>) -> Result<TrialReport, TrialError> {
         add_soil(&mut world, region, s.radius, mass, cfg.seed.wrapping_add(pass as u64), UNTAGGED)?;
         world.validate()?;
         let settle_cap = 0.6;
-        let mut next_check = world.time + 0.15;
+        let first_check = world.time + 0.15;
         let settle = setup::run(
             &mut world,
             settle_cap,
@@ -155,15 +155,7 @@ pub fn run(cfg: &mut TrialConfig<'_>) -> Result<TrialReport, TrialError> {
             vtk.then_some(settle_cap / 6.0),
             0.02,
             0.02,
-            |w| {
-                if w.time >= next_check {
-                    next_check = w.time + 0.02;
-                    if rms_speed(w) < still {
-                        return (Watch::Done, None);
-                    }
-                }
-                (Watch::Continue, None)
-            },
+            until_still(still, first_check, 0.02),
             cfg.progress,
         )?;
         let ok = usable(&settle.outcome);

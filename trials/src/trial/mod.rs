@@ -40,6 +40,25 @@ impl std::fmt::Debug for TrialConfig<'_> {
     }
 }
 
+/// A monitor that ends a phase once the bodies are still: from `first_check` (s of simulated
+/// time) on, every `every` s, it checks whether their RMS speed is below `still` (m/s).
+pub(crate) fn until_still(
+    still: f64,
+    first_check: f64,
+    every: f64,
+) -> impl FnMut(&dem_core::World) -> (crate::setup::Watch, Option<f64>) {
+    let mut next_check = first_check;
+    move |w| {
+        if w.time >= next_check {
+            next_check = w.time + every;
+            if rms_speed(w) < still {
+                return (crate::setup::Watch::Done, None);
+            }
+        }
+        (crate::setup::Watch::Continue, None)
+    }
+}
+
 /// Root-mean-square speed of the bodies, m/s: √(2·KE / M), rotation included.
 pub(crate) fn rms_speed(world: &dem_core::World) -> f64 {
     let m: f64 = world.bodies.mass.iter().sum();

@@ -22,13 +22,13 @@
 //! cylinder wall is extended upward as far as the fill needs (the paper's factory also filled from
 //! above the cylinder), and the lift runs until its rim clears the settled column.
 
-use super::{TrialConfig, rms_speed};
+use super::{TrialConfig, until_still};
 use crate::error::TrialError;
 use crate::measure::{ReposeParams, measure_repose, surface_profiles};
 use crate::picture::repose_svg;
 use crate::preset::{Preset, cohesion_scale};
 use crate::report::{Measurement, RunStats, TrialKind, TrialReport};
-use crate::setup::{self, STEEL, Watch, add_soil, usable};
+use crate::setup::{self, STEEL, add_soil, usable};
 use dem_core::World;
 use dem_core::factory::Region;
 use dem_core::math::Vec3;
@@ -131,7 +131,6 @@ pub fn run(cfg: &mut TrialConfig<'_>) -> Result<TrialReport, TrialError> {
 
     // 1. Settle.
     let still = 0.005 * g_d;
-    let mut next_check = 0.1;
     let settle = setup::run(
         &mut world,
         s.settle_cap,
@@ -139,15 +138,7 @@ pub fn run(cfg: &mut TrialConfig<'_>) -> Result<TrialReport, TrialError> {
         vtk_every(s.settle_cap),
         0.01,
         0.02,
-        |w| {
-            if w.time >= next_check {
-                next_check = w.time + 0.01;
-                if rms_speed(w) < still {
-                    return (Watch::Done, None);
-                }
-            }
-            (Watch::Continue, None)
-        },
+        until_still(still, 0.1, 0.01),
         cfg.progress,
     )?;
     let mut stats = vec![settle];
@@ -159,7 +150,6 @@ pub fn run(cfg: &mut TrialConfig<'_>) -> Result<TrialReport, TrialError> {
         world.walls[1].motion =
             Motion { velocity: Vec3::new(0.0, 0.0, s.lift_speed), start: t0, stop: t0 + lift_time, ..Motion::fixed() };
         let cap = lift_time + s.rest_cap;
-        let mut next_check = t0 + lift_time + 0.05;
         let lift = setup::run(
             &mut world,
             cap,
@@ -167,15 +157,7 @@ pub fn run(cfg: &mut TrialConfig<'_>) -> Result<TrialReport, TrialError> {
             vtk_every(cap),
             0.01,
             0.02,
-            |w| {
-                if w.time >= next_check {
-                    next_check = w.time + 0.01;
-                    if rms_speed(w) < still {
-                        return (Watch::Done, None);
-                    }
-                }
-                (Watch::Continue, None)
-            },
+            until_still(still, t0 + lift_time + 0.05, 0.01),
             cfg.progress,
         )?;
         stats.push(lift);

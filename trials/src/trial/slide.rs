@@ -18,7 +18,7 @@
 //! sample takes to move 1 % of a diameter, below the detector's resolution at the paper's rate.
 
 use super::repose::{combine, finish};
-use super::{TrialConfig, rms_speed};
+use super::{TrialConfig, until_still};
 use crate::error::TrialError;
 use crate::measure::{SlideDetector, SlideParams, SlideSample, TiltingPlate};
 use crate::picture::slide_svg;
@@ -103,7 +103,6 @@ pub fn run_with(cfg: &mut TrialConfig<'_>, s: SlideSetup) -> Result<TrialReport,
     let still = 0.005 * (9.81 * d).sqrt();
     let vtk = cfg.vtk;
 
-    let mut next_check = 0.1;
     let settle = setup::run(
         &mut world,
         s.settle_cap,
@@ -111,15 +110,7 @@ pub fn run_with(cfg: &mut TrialConfig<'_>, s: SlideSetup) -> Result<TrialReport,
         vtk.then_some(s.settle_cap / 10.0),
         0.01,
         0.02,
-        |w| {
-            if w.time >= next_check {
-                next_check = w.time + 0.01;
-                if rms_speed(w) < still {
-                    return (Watch::Done, None);
-                }
-            }
-            (Watch::Continue, None)
-        },
+        until_still(still, 0.1, 0.01),
         cfg.progress,
     )?;
     let mut stats = vec![settle];
