@@ -21,7 +21,7 @@
 //! one pass of the rotor the bin holds.
 
 use super::repose::{combine, finish};
-use super::{TrialConfig, until_still};
+use super::{TrialConfig, new_report, until_still};
 use crate::error::TrialError;
 use crate::measure::{FieldParams, UNTAGGED, depth_layers, measure_field};
 use crate::picture::field_svg;
@@ -164,18 +164,7 @@ pub fn run(cfg: &mut TrialConfig<'_>) -> Result<TrialReport, TrialError> {
             break;
         }
     }
-    let mut report = TrialReport {
-        trial: TrialKind::Field,
-        preset: cfg.preset,
-        seed: cfg.seed,
-        params: cfg.params,
-        cohesion_scale: scale,
-        response: None,
-        measurement: None,
-        error: None,
-        run: combine(&stats),
-        files: Vec::new(),
-    };
+    let mut report = new_report(TrialKind::Field, cfg, scale, combine(&stats));
     if !usable(&report.run.outcome) {
         report.error = Some(format!("the run did not finish: {:?}", report.run.outcome));
         return finish(report, &out);

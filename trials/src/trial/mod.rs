@@ -40,6 +40,27 @@ impl std::fmt::Debug for TrialConfig<'_> {
     }
 }
 
+/// A report of a trial run with no measurement yet.
+pub(crate) fn new_report(
+    trial: crate::report::TrialKind,
+    cfg: &TrialConfig<'_>,
+    cohesion_scale: f64,
+    run: crate::report::RunStats,
+) -> crate::report::TrialReport {
+    crate::report::TrialReport {
+        trial,
+        preset: cfg.preset,
+        seed: cfg.seed,
+        params: cfg.params,
+        cohesion_scale,
+        response: None,
+        measurement: None,
+        error: None,
+        run,
+        files: Vec::new(),
+    }
+}
+
 /// A monitor that ends a phase once the bodies are still: from `first_check` (s of simulated
 /// time) on, every `every` s, it checks whether their RMS speed is below `still` (m/s).
 pub(crate) fn until_still(

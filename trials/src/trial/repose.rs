@@ -22,7 +22,7 @@
 //! cylinder wall is extended upward as far as the fill needs (the paper's factory also filled from
 //! above the cylinder), and the lift runs until its rim clears the settled column.
 
-use super::{TrialConfig, until_still};
+use super::{TrialConfig, new_report, until_still};
 use crate::error::TrialError;
 use crate::measure::{ReposeParams, measure_repose, surface_profiles};
 use crate::picture::repose_svg;
@@ -163,18 +163,7 @@ pub fn run(cfg: &mut TrialConfig<'_>) -> Result<TrialReport, TrialError> {
         stats.push(lift);
     }
     let run = combine(&stats);
-    let mut report = TrialReport {
-        trial: TrialKind::Repose,
-        preset: cfg.preset,
-        seed: cfg.seed,
-        params: cfg.params,
-        cohesion_scale: scale,
-        response: None,
-        measurement: None,
-        error: None,
-        run,
-        files: Vec::new(),
-    };
+    let mut report = new_report(TrialKind::Repose, cfg, scale, run);
     if !usable(&report.run.outcome) || stats.len() < 2 {
         report.error = Some(format!("the run did not finish: {:?}", report.run.outcome));
         return finish(report, &out);

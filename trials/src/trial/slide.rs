@@ -18,7 +18,7 @@
 //! sample takes to move 1 % of a diameter, below the detector's resolution at the paper's rate.
 
 use super::repose::{combine, finish};
-use super::{TrialConfig, until_still};
+use super::{TrialConfig, new_report, until_still};
 use crate::error::TrialError;
 use crate::measure::{SlideDetector, SlideParams, SlideSample, TiltingPlate};
 use crate::picture::slide_svg;
@@ -167,18 +167,8 @@ pub fn run_with(cfg: &mut TrialConfig<'_>, s: SlideSetup) -> Result<TrialReport,
     }
     let run = combine(&stats);
     let max_angle_deg = samples.last().map(|s| s.1).unwrap_or(0.0);
-    let mut report = TrialReport {
-        trial: TrialKind::Slide,
-        preset: cfg.preset,
-        seed: cfg.seed,
-        params: cfg.params,
-        cohesion_scale: scale,
-        response: onset.map(|o| o.angle_deg),
-        measurement: None,
-        error: None,
-        run,
-        files: Vec::new(),
-    };
+    let mut report = new_report(TrialKind::Slide, cfg, scale, run);
+    report.response = onset.map(|o| o.angle_deg);
     if !usable(&report.run.outcome) || stats.len() < 2 {
         report.error = Some(format!("the run did not finish: {:?}", report.run.outcome));
         return finish(report, &out);
