@@ -128,6 +128,12 @@ pub fn usable(outcome: &RunOutcome) -> bool {
     matches!(outcome, RunOutcome::Finished { .. })
 }
 
+/// Creates the output folder (and its parents) when missing.
+pub fn create_dir(out_dir: &Path) -> Result<(), TrialError> {
+    std::fs::create_dir_all(out_dir)
+        .map_err(|e| TrialError::Io { path: out_dir.display().to_string(), reason: e.to_string() })
+}
+
 /// Writes a text file into the output folder.
 pub fn write(out_dir: &Path, name: &str, text: &str) -> Result<(), TrialError> {
     let path = out_dir.join(name);

@@ -130,8 +130,7 @@ pub fn run(cfg: &mut TrialConfig<'_>) -> Result<TrialReport, TrialError> {
     // 2.73 MPa), not a diverging integration, which non-finite values still catch.
     world.set_overlap_limit(1.0)?;
     let out = cfg.out_dir.clone();
-    std::fs::create_dir_all(&out)
-        .map_err(|e| TrialError::Io { path: out.display().to_string(), reason: e.to_string() })?;
+    setup::create_dir(&out)?;
     let still = 0.01 * (9.81 * d).sqrt();
     let vtk = cfg.vtk;
     // The bed is built in passes, each a loose fill (the factory's random packing is about

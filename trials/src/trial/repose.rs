@@ -124,8 +124,7 @@ pub fn run(cfg: &mut TrialConfig<'_>) -> Result<TrialReport, TrialError> {
     })?;
     world.validate()?;
     let out = cfg.out_dir.clone();
-    std::fs::create_dir_all(&out)
-        .map_err(|e| TrialError::Io { path: out.display().to_string(), reason: e.to_string() })?;
+    setup::create_dir(&out)?;
     let g_d = (9.81 * d).sqrt();
     let vtk_every = |cap: f64| cfg.vtk.then_some(cap / 20.0);
 

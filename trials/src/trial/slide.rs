@@ -98,8 +98,7 @@ pub fn run_with(cfg: &mut TrialConfig<'_>, s: SlideSetup) -> Result<TrialReport,
     })?;
     world.validate()?;
     let out = cfg.out_dir.clone();
-    std::fs::create_dir_all(&out)
-        .map_err(|e| TrialError::Io { path: out.display().to_string(), reason: e.to_string() })?;
+    setup::create_dir(&out)?;
     let still = 0.005 * (9.81 * d).sqrt();
     let vtk = cfg.vtk;
 
