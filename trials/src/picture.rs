@@ -60,7 +60,7 @@ const LABEL_OFFSET_PX: f64 = 30.0;
 /// The pile in side view; see [`repose_svg`]. The picture is as tall as the pile needs at the
 /// scale its width sets (at least [`MIN_PILE_HEIGHT`]), with the floor near the bottom, instead of
 /// a fixed height that the equal aspect would fill with empty space above and below.
-fn repose_plot(profiles: &ReposeProfiles, m: &ReposeMeasurement) -> Plot {
+fn repose_plot(profiles: &ReposeProfiles, m: Option<&ReposeMeasurement>) -> Plot {
     let mut plot = pile_side_view(profiles, m, SIZE.1);
     let height_mm = profiles.height_m * MM;
     if height_mm.is_finite() && height_mm > 0.0 {
@@ -85,7 +85,7 @@ fn repose_plot(profiles: &ReposeProfiles, m: &ReposeMeasurement) -> Plot {
     let (px_per_mm, _) = plot.frame().px_per_unit();
     let offset_mm =
         if px_per_mm.is_finite() && px_per_mm > 0.0 { LABEL_OFFSET_PX / px_per_mm } else { 0.1 * height_mm };
-    for fit in &m.flanks {
+    for fit in m.iter().flat_map(|m| &m.flanks) {
         let [(x0, z0), (x1, z1)] = fit_segment(fit, profiles.z_floor);
         let (dx, dz) = (x1 - x0, z1 - z0);
         let length = dx.hypot(dz);
@@ -106,15 +106,18 @@ fn repose_plot(profiles: &ReposeProfiles, m: &ReposeMeasurement) -> Plot {
 
 /// The pile picture `height_px` tall without the flank labels: points, fitted lines, floor, axis
 /// and band lines, equal aspect with automatic ranges.
-fn pile_side_view(profiles: &ReposeProfiles, m: &ReposeMeasurement, height_px: u32) -> Plot {
+fn pile_side_view(profiles: &ReposeProfiles, m: Option<&ReposeMeasurement>, height_px: u32) -> Plot {
     let z_floor = profiles.z_floor;
     let above_floor_mm = |z: f64| (z - z_floor) * MM;
-    let title = format!(
-        "Angle of repose {} ± {} (mean ± sd of 4 flanks), pile {:.1} mm high",
-        deg(m.mean_deg),
-        deg(m.spread_deg),
-        m.height_m * MM
-    );
+    let title = match m {
+        Some(m) => format!(
+            "Angle of repose {} ± {} (mean ± sd of 4 flanks), pile {:.1} mm high",
+            deg(m.mean_deg),
+            deg(m.spread_deg),
+            m.height_m * MM
+        ),
+        None => format!("Pile {:.1} mm high: not measured (see the result's error)", profiles.height_m * MM),
+    };
     let mut plot = Plot::new(SIZE.0, height_px)
         .title(title)
         .x_label("distance from the pile axis (mm): -X and -Y flanks to the left, +X and +Y to the right")
@@ -142,13 +145,13 @@ fn pile_side_view(profiles: &ReposeProfiles, m: &ReposeMeasurement, height_px: u
             .filter(|p| p.in_band)
             .map(|p| (side_view_mm(flank.direction, p.radius_m), above_floor_mm(p.z_m)))
             .collect();
-        let name = match m.flanks.iter().find(|f| f.direction == flank.direction) {
+        let name = match m.and_then(|m| m.flanks.iter().find(|f| f.direction == flank.direction)) {
             Some(fit) => format!("{} flank {}", flank.direction, deg(fit.angle_deg)),
             None => format!("{} flank", flank.direction),
         };
         plot = plot.scatter(&inside, Style::palette(flank_colour(flank.direction)).radius(2.5).named(name));
     }
-    for fit in &m.flanks {
+    for fit in m.iter().flat_map(|m| &m.flanks) {
         plot = plot.line(&fit_segment(fit, z_floor), Style::palette(flank_colour(fit.direction)).width(2.0));
     }
 
@@ -168,8 +171,9 @@ fn pile_side_view(profiles: &ReposeProfiles, m: &ReposeMeasurement, height_px: u
 /// in the flank's colour, outside it hollow grey; each flank's fitted line over the radii it was
 /// fitted on, labelled with its angle; the band limits as dashed lines; the mean angle and spread
 /// in the title. `profiles` and `m` come from [`crate::measure::surface_profiles`] and
-/// [`crate::measure::measure_repose`] with the same parameters.
-pub fn repose_svg(profiles: &ReposeProfiles, m: &ReposeMeasurement) -> String {
+/// [`crate::measure::measure_repose`] with the same parameters; without a measurement (the fit
+/// refused the pile) the picture shows the surface points alone, so that one can see why.
+pub fn repose_svg(profiles: &ReposeProfiles, m: Option<&ReposeMeasurement>) -> String {
     repose_plot(profiles, m).to_svg()
 }
 
@@ -255,7 +259,7 @@ mod tests {
     #[test]
     fn repose_picture_shows_the_mean_angle_and_every_flank() {
         let (profiles, m) = pile();
-        let svg = repose_svg(&profiles, &m);
+        let svg = repose_svg(&profiles, Some(&m));
         assert_document(&svg);
         assert!(svg.contains(&format!("Angle of repose {} ± {}", deg(m.mean_deg), deg(m.spread_deg))), "{svg}");
         for fit in &m.flanks {
@@ -270,13 +274,25 @@ mod tests {
         assert!(svg.contains(r##"fill="none" stroke="#9a9a9a""##));
         assert_eq!(svg.matches("<polyline").count(), 4);
         // To scale, and no taller than the pile needs, with the floor at the bottom.
-        let f = repose_plot(&profiles, &m).frame();
+        let f = repose_plot(&profiles, Some(&m)).frame();
         let (sx, sy) = f.px_per_unit();
         assert!((sx / sy - 1.0).abs() < 1e-9, "{sx} {sy}");
         let h = profiles.height_m * MM;
         assert!(f.y.0 < 0.0 && f.y.0 > -0.1 * h, "floor near the bottom: {f:?}");
         // At the fixed 480 px height the equal aspect would show over twice the pile's height.
         assert!(f.y.1 > 1.05 * h && f.y.1 < 1.5 * h, "little room above the apex: {f:?}");
+    }
+
+    #[test]
+    fn a_refused_pile_is_drawn_without_lines_and_says_so() {
+        let (profiles, _) = pile();
+        let svg = repose_svg(&profiles, None);
+        assert_document(&svg);
+        assert!(svg.contains("not measured"), "{svg}");
+        assert_eq!(svg.matches("<polyline").count(), 0);
+        for direction in FlankDirection::ALL {
+            assert!(svg.contains(&format!(">{direction} flank<")), "no legend for {direction}");
+        }
     }
 
     #[test]

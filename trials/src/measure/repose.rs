@@ -29,7 +29,11 @@
 //!    surface points between z_floor + 0.2 H and z_floor + 0.8 H are fitted
 //!    ([`ReposeParams::band`]): the rounded top, where the flank bends over the apex, and the toe,
 //!    where the flank flattens into scattered particles on the plate, are not the repose slope,
-//!    and both would bias a straight-line fit low.
+//!    and both would bias a straight-line fit low. Of those, only the flank's one descent is
+//!    kept: the points outward of the last one above the band and inward of the first one under
+//!    it. A flat-topped heap (a column that only partly collapsed) can have dips in its top that
+//!    reach into the band, and a clump lying on the plate beyond the toe can rise into it; neither
+//!    is on the slope.
 //! 5. **Line.** A robust line z = a + b ρ is fitted on each flank ([`super::robust_line`]:
 //!    Theil–Sen start, Tukey bisquare IRLS), so a few bins with a stray particle do not tilt it.
 //!    The flank angle is atan(−b), in degrees; the pile angle is the mean of the four flanks and
@@ -376,9 +380,23 @@ pub fn surface_profiles(positions: &[Vector3<f64>], radii: &[f64], params: &Repo
             .map(|(radius_m, z_m)| SurfacePoint { radius_m, z_m, in_band: band_z_m[0] <= z_m && z_m <= band_z_m[1] })
             .collect();
         points.sort_by(|a, b| a.radius_m.total_cmp(&b.radius_m));
+        keep_one_flank(&mut points, band_z_m);
         FlankProfile { direction, points }
     });
     Ok(ReposeProfiles { axis, z_floor: params.z_floor, mean_diameter_m: d, height_m: height, band_z_m, flanks })
+}
+
+/// Keeps in the band only the one descent of a flank, from where the surface last leaves the top
+/// of the band to where it first falls under its bottom (`points` sorted outward): a dip in the
+/// pile's top (a plateau left by a column that did not wholly collapse, a hole between clumps at
+/// the axis) and a clump lying on the plate beyond the toe fall inside the band's heights without
+/// being on the flank.
+fn keep_one_flank(points: &mut [SurfacePoint], band_z_m: [f64; 2]) {
+    let start = points.iter().rposition(|p| p.z_m > band_z_m[1]).map_or(0, |i| i + 1);
+    let end = points[start..].iter().position(|p| p.z_m < band_z_m[0]).map_or(points.len(), |i| start + i);
+    for (i, p) in points.iter_mut().enumerate() {
+        p.in_band &= (start..end).contains(&i);
+    }
 }
 
 /// Measures the angle of repose of a pile of spheres; see the [module documentation](self).
@@ -490,6 +508,58 @@ mod tests {
             assert_eq!(m.particle_count, s.radii.len());
             assert_relative_eq!(m.mean_diameter_m, D, max_relative = 0.01); // radii ±10% uniform
         }
+    }
+
+    #[test]
+    fn small_cones_are_measured_within_a_degree_with_half_diameter_bins() {
+        // The quick preset's piles: 2 mm spheres, a base of ~13 d. At the default 1 d bins a
+        // flank holds 5-7 points in the band; half-diameter bins give twice as many.
+        let d = 0.004;
+        let params = ReposeParams { bin_width_d: 0.5, ..ReposeParams::default() };
+        let mut errors = Vec::new();
+        for (seed, angle) in [(11, 30.0), (12, 35.5), (13, 40.0), (14, 45.0), (15, 50.0), (16, 55.0)] {
+            let s = cone(seed, d, 13.0 * d, angle, [0.0, 0.0], 0.0);
+            let m = measure(&s, &params);
+            for f in &m.flanks {
+                assert!(f.points >= 8, "{angle}° flank {}: {f:?}", f.direction);
+            }
+            errors.push(m.mean_deg - angle);
+        }
+        let worst = errors.iter().fold(0.0f64, |a, e| a.max(e.abs()));
+        assert!(worst < 1.0, "{errors:?}");
+    }
+
+    #[test]
+    fn a_dip_in_a_flat_top_is_not_taken_for_the_flank() {
+        // A heap that only partly collapsed: a flat top 12 d wide on a 40° skirt, with a pit at
+        // the axis that reaches down into the fitting band.
+        let mut rng = SplitMix64::new(21);
+        let t = 40f64.to_radians().tan();
+        let (top, skirt) = (12.0 * D, 14.0 * D);
+        let s = fill_under(&mut rng, D, top + skirt + D, [0.0, 0.0], 0.0, |x, y| {
+            let rho = x.hypot(y);
+            let h = t * skirt;
+            if rho < 2.0 * D {
+                0.5 * h
+            } else if rho < top {
+                h
+            } else {
+                t * (top + skirt - rho)
+            }
+        });
+        let params = ReposeParams::default();
+        let profiles = surface_profiles(&s.positions, &s.radii, &params).unwrap();
+        for f in &profiles.flanks {
+            // The pit's points lie inside the band's heights but are left out of it.
+            assert!(
+                f.points.iter().filter(|p| p.radius_m < 3.0 * D).all(|p| !p.in_band),
+                "{}: {:?}",
+                f.direction,
+                f.points
+            );
+        }
+        let m = measure(&s, &params);
+        assert!((m.mean_deg - 40.0).abs() < 1.5, "{m:#?}");
     }
 
     #[test]

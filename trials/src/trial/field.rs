@@ -20,8 +20,8 @@
 //! simulation is larger still (20 s of travel); the displacement of each layer is set within the
 //! one pass of the rotor the bin holds.
 
-use super::repose::{combine, finish};
 use super::{TrialConfig, new_report, until_still};
+use super::{combine, finish};
 use crate::error::TrialError;
 use crate::measure::{FieldParams, UNTAGGED, depth_layers, measure_field};
 use crate::picture::field_svg;
@@ -166,7 +166,7 @@ pub fn run(cfg: &mut TrialConfig<'_>) -> Result<TrialReport, TrialError> {
     let mut report = new_report(TrialKind::Field, cfg, scale, combine(&stats));
     if !usable(&report.run.outcome) {
         report.error = Some(format!("the run did not finish: {:?}", report.run.outcome));
-        return finish(report, &out);
+        return finish(report, &world, &out);
     }
     // The settled surface: the 95th percentile of the sphere tops, robust to a few loose grains.
     let mut tops: Vec<f64> = world.bodies.position.iter().map(|p| p.z).collect();
@@ -224,7 +224,7 @@ pub fn run(cfg: &mut TrialConfig<'_>) -> Result<TrialReport, TrialError> {
     report.run = combine(&stats);
     if !usable(&report.run.outcome) {
         report.error = Some(format!("the run did not finish: {:?}", report.run.outcome));
-        return finish(report, &out);
+        return finish(report, &world, &out);
     }
     match measure_field(&initial, &world.bodies.position, &tags, &params) {
         Ok(m) => {
@@ -235,7 +235,7 @@ pub fn run(cfg: &mut TrialConfig<'_>) -> Result<TrialReport, TrialError> {
         }
         Err(e) => report.error = Some(format!("the layers could not be measured: {e}")),
     }
-    finish(report, &out)
+    finish(report, &world, &out)
 }
 
 fn measure_err(e: crate::measure::MeasureError) -> TrialError {

@@ -5,9 +5,12 @@ pub mod field;
 pub mod repose;
 pub mod slide;
 
+use crate::error::TrialError;
 use crate::params::SoilParams;
 use crate::preset::Preset;
-use crate::report::Progress;
+use crate::report::{Progress, RunStats, TrialReport};
+use crate::setup::{self, usable};
+use dem_core::World;
 use std::ops::ControlFlow;
 use std::path::PathBuf;
 
@@ -84,4 +87,40 @@ pub(crate) fn until_still(
 pub(crate) fn rms_speed(world: &dem_core::World) -> f64 {
     let m: f64 = world.bodies.mass.iter().sum();
     if m > 0.0 { (2.0 * world.kinetic_energy() / m).sqrt() } else { 0.0 }
+}
+
+/// One set of run statistics for the phases of a trial, in order: counts from the last, sums of
+/// steps and wall time, the first outcome that is not a finish (or the last).
+pub(crate) fn combine(stats: &[RunStats]) -> RunStats {
+    let last = stats.last().expect("at least one phase");
+    RunStats {
+        particles: last.particles,
+        spheres: last.spheres,
+        steps: stats.iter().map(|s| s.steps).sum(),
+        simulated_time_s: last.simulated_time_s,
+        time_step_s: last.time_step_s,
+        wall_time_s: stats.iter().map(|s| s.wall_time_s).sum(),
+        outcome: stats.iter().find(|s| !usable(&s.outcome)).unwrap_or(last).outcome.clone(),
+    }
+}
+
+/// Writes the particles' final state as `final.vtk` (what a worker uploads as the run's snapshot,
+/// and what a user opens to see why a measurement was refused) and `result.json`, and lists the
+/// phase folders' files.
+pub(crate) fn finish(mut report: TrialReport, world: &World, out: &std::path::Path) -> Result<TrialReport, TrialError> {
+    let mut vtk = Vec::new();
+    dem_core::output::vtk::write_particles(world, &mut vtk).expect("writing to memory cannot fail");
+    setup::write(out, "final.vtk", &String::from_utf8(vtk).expect("VTK text is UTF-8"))?;
+    report.files.push("final.vtk".into());
+    let mut phases: Vec<String> = std::fs::read_dir(out)
+        .map(|d| {
+            d.flatten().filter(|e| e.path().is_dir()).map(|e| e.file_name().to_string_lossy().into_owned()).collect()
+        })
+        .unwrap_or_default();
+    phases.sort();
+    report.files.extend(phases.into_iter().map(|p| format!("{p}/")));
+    report.files.push("result.json".into());
+    let json = serde_json::to_string_pretty(&report).expect("a report serialises");
+    setup::write(out, "result.json", &(json + "\n"))?;
+    Ok(report)
 }

@@ -22,12 +22,12 @@
 //! cylinder wall is extended upward as far as the fill needs (the paper's factory also filled from
 //! above the cylinder), and the lift runs until its rim clears the settled column.
 
-use super::{TrialConfig, new_report, until_still};
+use super::{TrialConfig, combine, finish, new_report, until_still};
 use crate::error::TrialError;
 use crate::measure::{ReposeParams, measure_repose, surface_profiles};
 use crate::picture::repose_svg;
 use crate::preset::{Preset, cohesion_scale};
-use crate::report::{Measurement, RunStats, TrialKind, TrialReport};
+use crate::report::{Measurement, TrialKind, TrialReport};
 use crate::setup::{self, STEEL, add_soil, usable};
 use dem_core::World;
 use dem_core::factory::Region;
@@ -52,6 +52,12 @@ pub struct ReposeSetup {
     pub settle_cap: f64,
     /// Longest time after the lift for the pile to come to rest, s.
     pub rest_cap: f64,
+    /// Width of the measurement's radial bins, in mean diameters
+    /// ([`ReposeParams::bin_width_d`]): the default 1 at the paper's scale, where a flank is
+    /// ~45 d long; 0.5 for the coarse presets, whose piles are ~13 d in base radius and whose
+    /// flanks would otherwise hold only 5-7 surface points in the fitting band (a third of the
+    /// quick piles were refused for a flank with 4).
+    pub bin_width_d: f64,
 }
 
 impl ReposeSetup {
@@ -66,6 +72,7 @@ impl ReposeSetup {
                 lift_speed: 0.1,
                 settle_cap: 1.5,
                 rest_cap: 3.0,
+                bin_width_d: 1.0,
             },
             Preset::Quick => ReposeSetup {
                 radius: 2e-3,
@@ -75,6 +82,7 @@ impl ReposeSetup {
                 lift_speed: 0.1,
                 settle_cap: 0.6,
                 rest_cap: 1.0,
+                bin_width_d: 0.5,
             },
             Preset::Tiny => ReposeSetup {
                 radius: 2e-3,
@@ -84,6 +92,7 @@ impl ReposeSetup {
                 lift_speed: 0.1,
                 settle_cap: 0.4,
                 rest_cap: 0.6,
+                bin_width_d: 0.5,
             },
         }
     }
@@ -165,51 +174,24 @@ pub fn run(cfg: &mut TrialConfig<'_>) -> Result<TrialReport, TrialError> {
     let mut report = new_report(TrialKind::Repose, cfg, scale, run);
     if !usable(&report.run.outcome) || stats.len() < 2 {
         report.error = Some(format!("the run did not finish: {:?}", report.run.outcome));
-        return finish(report, &out);
+        return finish(report, &world, &out);
     }
     let positions: Vec<nalgebra::Vector3<f64>> = world.spheres.position.clone();
-    let params = ReposeParams::on_floor(0.0).with_axis(0.0, 0.0);
-    match (
-        measure_repose(&positions, &world.spheres.radius, &params),
-        surface_profiles(&positions, &world.spheres.radius, &params),
-    ) {
-        (Ok(m), Ok(profiles)) => {
-            setup::write(&out, "pile.svg", &repose_svg(&profiles, &m))?;
+    let params = ReposeParams { bin_width_d: s.bin_width_d, ..ReposeParams::on_floor(0.0).with_axis(0.0, 0.0) };
+    match surface_profiles(&positions, &world.spheres.radius, &params) {
+        Ok(profiles) => {
+            let measured = measure_repose(&positions, &world.spheres.radius, &params);
+            setup::write(&out, "pile.svg", &repose_svg(&profiles, measured.as_ref().ok()))?;
             report.files.push("pile.svg".into());
-            report.response = Some(m.mean_deg);
-            report.measurement = Some(Measurement::Repose(Box::new(m)));
+            match measured {
+                Ok(m) => {
+                    report.response = Some(m.mean_deg);
+                    report.measurement = Some(Measurement::Repose(Box::new(m)));
+                }
+                Err(e) => report.error = Some(format!("the pile could not be measured: {e}")),
+            }
         }
-        (Err(e), _) | (_, Err(e)) => report.error = Some(format!("the pile could not be measured: {e}")),
+        Err(e) => report.error = Some(format!("the pile could not be measured: {e}")),
     }
-    finish(report, &out)
-}
-
-/// One set of run statistics for the phases of a trial, in order: counts from the last, sums of
-/// steps and wall time, the first outcome that is not a finish (or the last).
-pub(crate) fn combine(stats: &[RunStats]) -> RunStats {
-    let last = stats.last().expect("at least one phase");
-    RunStats {
-        particles: last.particles,
-        spheres: last.spheres,
-        steps: stats.iter().map(|s| s.steps).sum(),
-        simulated_time_s: last.simulated_time_s,
-        time_step_s: last.time_step_s,
-        wall_time_s: stats.iter().map(|s| s.wall_time_s).sum(),
-        outcome: stats.iter().find(|s| !usable(&s.outcome)).unwrap_or(last).outcome.clone(),
-    }
-}
-
-/// Writes `result.json` and lists the phase folders' files.
-pub(crate) fn finish(mut report: TrialReport, out: &std::path::Path) -> Result<TrialReport, TrialError> {
-    let mut phases: Vec<String> = std::fs::read_dir(out)
-        .map(|d| {
-            d.flatten().filter(|e| e.path().is_dir()).map(|e| e.file_name().to_string_lossy().into_owned()).collect()
-        })
-        .unwrap_or_default();
-    phases.sort();
-    report.files.extend(phases.into_iter().map(|p| format!("{p}/")));
-    report.files.push("result.json".into());
-    let json = serde_json::to_string_pretty(&report).expect("a report serialises");
-    setup::write(out, "result.json", &(json + "\n"))?;
-    Ok(report)
+    finish(report, &world, &out)
 }

@@ -17,8 +17,8 @@
 //! A faster tilt is a coarse-graining of time: at 5°/s the plate turns 0.1° in the 20 ms a sliding
 //! sample takes to move 1 % of a diameter, below the detector's resolution at the paper's rate.
 
-use super::repose::{combine, finish};
 use super::{TrialConfig, new_report, until_still};
+use super::{combine, finish};
 use crate::error::TrialError;
 use crate::measure::{SlideDetector, SlideParams, SlideSample, TiltingPlate};
 use crate::picture::slide_svg;
@@ -170,7 +170,7 @@ pub fn run_with(cfg: &mut TrialConfig<'_>, s: SlideSetup) -> Result<TrialReport,
     report.response = onset.map(|o| o.angle_deg);
     if !usable(&report.run.outcome) || stats.len() < 2 {
         report.error = Some(format!("the run did not finish: {:?}", report.run.outcome));
-        return finish(report, &out);
+        return finish(report, &world, &out);
     }
     if onset.is_none() {
         report.error = Some(format!("the sample did not slide up to {max_angle_deg:.1}°"));
@@ -178,5 +178,5 @@ pub fn run_with(cfg: &mut TrialConfig<'_>, s: SlideSetup) -> Result<TrialReport,
     setup::write(&out, "slide.svg", &slide_svg(&samples, onset.as_ref()))?;
     report.files.push("slide.svg".into());
     report.measurement = Some(Measurement::Slide { onset, max_angle_deg });
-    finish(report, &out)
+    finish(report, &world, &out)
 }
