@@ -55,6 +55,30 @@ impl NeighborList {
         self.reference.get(k).is_none_or(|r| (x - r).norm_squared() > 0.25 * self.skin * self.skin)
     }
 
+    /// Keeps the pairs whose spheres both survive a removal, renumbered by `new_index` (old
+    /// sphere → new, `None` if removed; it must keep the survivors' order, as a compaction does),
+    /// with their contact state; the next step rebuilds the list and carries that state over.
+    pub fn renumber(&mut self, new_index: &[Option<u32>]) {
+        let mut pairs = Vec::with_capacity(self.pairs.len());
+        let mut state = Vec::with_capacity(self.state.len());
+        for (p, st) in self.pairs.iter().zip(&self.state) {
+            if let (Some(i), Some(j)) = (new_index[p[0] as usize], new_index[p[1] as usize]) {
+                pairs.push([i, j]);
+                state.push(*st);
+            }
+        }
+        self.pairs = pairs;
+        self.state = state;
+        self.invalidate();
+    }
+
+    /// Forces a rebuild at the next use (the contact state of surviving pairs is kept).
+    pub fn invalidate(&mut self) {
+        self.reference.clear();
+        self.start.clear();
+        self.entries.clear();
+    }
+
     /// Rebuilds the list for spheres at `positions` with `radius` and owning `body`.
     pub fn rebuild(&mut self, positions: &[Vec3], radius: &[f64], body: &[u32]) {
         let n = positions.len();

@@ -276,7 +276,7 @@ impl World {
         b.inertia.push(inertia);
         b.bounding_radius.push(spheres.iter().map(|(o, r)| o.norm() + r).fold(0.0, f64::max));
         b.tag.push(tag);
-        b.force.push(Vec3::zeros());
+        b.force.push(self.gravity * mass);
         b.torque.push(Vec3::zeros());
         b.rolling_torque.push(0.0);
         for (offset, radius) in spheres {
@@ -382,12 +382,87 @@ impl World {
         }
         self.wall_contacts = vec![Vec::new(); n];
         self.wall_push = vec![Vec::new(); n];
+        self.neighbors = NeighborList::new(self.neighbors.skin);
         self.prepared = false;
         let mut new_index = vec![0; n];
         for (new_b, &i) in order.iter().enumerate() {
             new_index[i] = new_b;
         }
         Ok(new_index)
+    }
+
+    /// Removes the bodies marked in `remove` (one flag per body) and their spheres, as EDEM's bulk
+    /// deletion or LIGGGHTS' `delete_atoms` do: the field trial clears the trench its rotor starts
+    /// in. The others keep their order, state and contacts (tangential springs included); it
+    /// returns, for each old body index, its new index or `None`.
+    pub fn remove_bodies(&mut self, remove: &[bool]) -> Result<Vec<Option<usize>>> {
+        let n = self.bodies.len();
+        if remove.len() != n {
+            return Err(DemError::invalid(
+                "remove_bodies",
+                format!("needs one flag per body: {} flags for {n} bodies", remove.len()),
+            ));
+        }
+        let mut new_body = vec![None; n];
+        let mut kept = 0;
+        for (i, slot) in new_body.iter_mut().enumerate() {
+            if !remove[i] {
+                *slot = Some(kept);
+                kept += 1;
+            }
+        }
+        fn retain<T>(v: &mut Vec<T>, keep: impl Fn(usize) -> bool) {
+            let mut k = 0;
+            v.retain(|_| {
+                k += 1;
+                keep(k - 1)
+            });
+        }
+        let keep = |i: usize| !remove[i];
+        let b = &mut self.bodies;
+        retain(&mut b.position, keep);
+        retain(&mut b.velocity, keep);
+        retain(&mut b.orientation, keep);
+        retain(&mut b.angular_velocity, keep);
+        retain(&mut b.angular_momentum, keep);
+        retain(&mut b.mass, keep);
+        retain(&mut b.inertia, keep);
+        retain(&mut b.bounding_radius, keep);
+        retain(&mut b.tag, keep);
+        retain(&mut b.force, keep);
+        retain(&mut b.torque, keep);
+        retain(&mut b.rolling_torque, keep);
+        retain(&mut self.wall_contacts, keep);
+        retain(&mut self.wall_push, keep);
+        let mut new_sphere = vec![None; self.spheres.len()];
+        let mut kept_spheres = 0u32;
+        let mut starts = vec![0u32];
+        for i in (0..n).filter(|&i| !remove[i]) {
+            for slot in &mut new_sphere[self.body_spheres[i] as usize..self.body_spheres[i + 1] as usize] {
+                *slot = Some(kept_spheres);
+                kept_spheres += 1;
+            }
+            starts.push(kept_spheres);
+        }
+        let sphere_kept = |k: usize| new_sphere[k].is_some();
+        let s = &mut self.spheres;
+        retain(&mut s.body, sphere_kept);
+        retain(&mut s.offset, sphere_kept);
+        retain(&mut s.radius, sphere_kept);
+        retain(&mut s.material, sphere_kept);
+        retain(&mut s.position, sphere_kept);
+        for body in &mut s.body {
+            *body = new_body[*body as usize].expect("a kept sphere belongs to a kept body") as u32;
+        }
+        self.body_spheres = starts;
+        for contacts in &mut self.wall_contacts {
+            for c in contacts.iter_mut() {
+                c.sphere = new_sphere[c.sphere as usize].expect("a kept body's sphere is kept");
+            }
+        }
+        self.neighbors.renumber(&new_sphere);
+        self.pair_out.clear();
+        Ok(new_body)
     }
 
     /// Sets a body's angular velocity (world frame), rad/s.
@@ -512,11 +587,17 @@ impl World {
             self.set_time_step(dt)?;
         }
         // The skin must cover the largest JKR break-off gap, or a stretched cohesive contact could
-        // leave the list while still formed; 10 % of the smallest radius otherwise.
+        // leave the list while still formed; `SKIN_FRACTION` of the smallest radius otherwise.
+        // Bodies added to a running world (a factory's second fill) keep the contacts already
+        // made: the list is rebuilt, not reset, so their tangential springs survive.
         let r_min = self.spheres.radius.iter().copied().fold(f64::INFINITY, f64::min);
         let r_max = self.spheres.radius.iter().copied().fold(0.0, f64::max);
         let gap = self.constants.iter().flatten().map(|c| -c.breakoff_overlap(r_max)).fold(0.0, f64::max);
-        self.neighbors = NeighborList::new((SKIN_FRACTION * r_min).max(2.5 * gap));
+        let skin = (SKIN_FRACTION * r_min).max(2.5 * gap);
+        if self.neighbors.skin != skin {
+            self.neighbors.skin = skin;
+            self.neighbors.invalidate();
+        }
         // The break-off gap grows with R*^⅓: the largest sphere bounds it for every sphere.
         self.wall_range = self
             .walls
@@ -529,9 +610,14 @@ impl World {
                     .fold(0.0, f64::max)
             })
             .collect();
-        self.pair_out.clear();
         self.prepared = true;
-        self.compute_forces(None);
+        // The first step's half kick needs forces. A running world already has them from its last
+        // step (a body added since carries its weight), and evaluating the contacts again would
+        // advance every tangential spring a second time.
+        if self.step == 0 {
+            self.pair_out.clear();
+            self.compute_forces(None);
+        }
         Ok(())
     }
 

@@ -533,3 +533,53 @@ fn jkr_neck_with_a_mesh_wall_breaks_as_on_the_analytic_plane() {
     within("mesh: largest attraction", f_mesh, f_plane, 1e-6);
     within("mesh: break-off gap", gap_mesh, gap_plane, 1e-6);
 }
+
+fn same_bits(a: &[Vec3], b: &[Vec3]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(p, q)| p.iter().zip(q.iter()).all(|(x, y)| x.to_bits() == y.to_bits()))
+}
+
+/// A frictional, cohesive gas in free space that has been colliding long enough for its clusters
+/// to carry tangential springs; with `idle`, a far sphere at rest comes first, shifting every index.
+fn colliding_gas(idle: bool) -> World {
+    let mut w = World::new(table(0.5, 0.6, 0.02, 0.3), Vec3::zeros());
+    if idle {
+        w.add_sphere(Vec3::repeat(1.0), Vec3::zeros(), R, 0, 7).unwrap();
+    }
+    let g = gas(7, 0.5, 0.6, false);
+    for i in 0..g.bodies.len() {
+        w.add_sphere(g.bodies.position[i], g.bodies.velocity[i], g.spheres.radius[i], 0, 0).unwrap();
+    }
+    w.run_until(4e-3, |_| false);
+    assert!(w.contact_count() > 20, "only {} contacts: the comparison would prove little", w.contact_count());
+    w
+}
+
+#[test]
+fn removing_bodies_keeps_the_others_and_their_contact_springs_exactly() {
+    let mut plain = colliding_gas(false);
+    let mut with = colliding_gas(true);
+    assert!(same_bits(&with.bodies.position[1..], &plain.bodies.position), "the idle sphere changed nothing");
+    let mut remove = vec![false; with.bodies.len()];
+    remove[0] = true;
+    let map = with.remove_bodies(&remove).unwrap();
+    assert_eq!(map[0], None);
+    assert_eq!(map[1], Some(0));
+    assert_eq!(with.bodies.len(), plain.bodies.len());
+    assert!(with.bodies.tag.iter().all(|&t| t == 0), "the tag went with its body");
+    plain.run_until(8e-3, |_| false);
+    with.run_until(8e-3, |_| false);
+    // A reset tangential spring changes the trajectories at the first step after the removal.
+    assert!(same_bits(&with.bodies.position, &plain.bodies.position), "the removal disturbed the others");
+    assert!(with.remove_bodies(&[true]).is_err(), "one flag per body");
+}
+
+#[test]
+fn adding_bodies_to_a_running_world_keeps_its_contact_springs() {
+    let mut plain = colliding_gas(false);
+    let mut grown = colliding_gas(false);
+    grown.add_sphere(Vec3::repeat(1.0), Vec3::zeros(), R, 0, 0).unwrap();
+    plain.run_until(8e-3, |_| false);
+    grown.run_until(8e-3, |_| false);
+    let n = plain.bodies.len();
+    assert!(same_bits(&grown.bodies.position[..n], &plain.bodies.position), "the new body disturbed the others");
+}
