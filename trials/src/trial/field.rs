@@ -9,12 +9,15 @@
 //! displacement along the machine direction and laterally, with spreads and the share thrown
 //! onto the bed, is measured by [`crate::measure::field`].
 //!
-//! | preset | sphere radius | bin (length × width × bed depth) | particles | rotor Ø × knife width |
-//! |---|---|---|---|---|
-//! | paper | 2 mm | 1.0 × 0.4 × 0.2 m | ~10⁶ clumps | 0.45 × 0.12 m |
-//! | quick | 8 mm | 0.6 × 0.3 × 0.3 m | ~2,500 clumps | 0.45 × 0.12 m |
-//! | tiny | 12 mm | 0.5 × 0.25 × 0.3 m | ~700 clumps | 0.45 × 0.12 m |
+//! | preset | sphere radius | bin (length × width × bed depth) | clumps | rotor Ø × knife width | 2 cores |
+//! |---|---|---|---|---|---|
+//! | paper | 2 mm | 1.2 × 0.4 × 0.2 m | ~6·10⁵ | 0.45 × 0.12 m | cluster |
+//! | quick | 12 mm | 1.2 × 0.3 × 0.3 m | ~3,100 | 0.45 × 0.12 m | ~2 min |
+//! | tiny | 16 mm | 1.0 × 0.25 × 0.3 m | ~850 | 0.45 × 0.12 m | ~20 s |
 //!
+//! The rotor starts in a trench at working depth with room behind it and travels about 0.4 m
+//! (quick); the layers are tagged over the stretch it works all the way through (about 80 clumps
+//! a layer at the quick preset, 18 a layer at the tiny one: the paper buried 18 tracers a layer).
 //! The machine's speeds and depth are the paper's at every preset; only the particles are
 //! coarsened (cohesion by the rule of [`crate::preset`]). The paper's own field
 //! simulation is larger still (20 s of travel); the displacement of each layer is set within the
@@ -43,9 +46,12 @@ pub const FORWARD_SPEED: f64 = 1.0 / 3.6;
 /// Depth of the knife tips below the soil surface, m (the paper's 160 mm).
 pub const WORKING_DEPTH: f64 = 0.16;
 /// Time step of the throw as a fraction of the Rayleigh time step (see [`run`]).
-pub const DT_FRACTION: f64 = 0.03;
+pub const DT_FRACTION: f64 = 0.1;
 /// Fill-and-settle passes that build the bed.
 pub const FILL_PASSES: usize = 4;
+/// Room between the back wall and the rotor's rear at the start, m: soil thrown back collects
+/// there without being pinched between a knife and the wall.
+pub const REAR_CLEARANCE: f64 = 0.06;
 /// Layer boundaries below the surface, m (the paper's 0–50, 50–100, 100–150 mm).
 pub const LAYERS: [f64; 4] = [0.0, 0.05, 0.10, 0.15];
 
@@ -70,9 +76,9 @@ impl FieldSetup {
     /// The preset's set-up (see the module table).
     pub fn for_preset(preset: Preset) -> Self {
         let (radius, length, width, bed_depth) = match preset {
-            Preset::Paper => (2e-3, 1.0, 0.4, 0.2),
-            Preset::Quick => (8e-3, 0.6, 0.3, 0.3),
-            Preset::Tiny => (12e-3, 0.5, 0.25, 0.3),
+            Preset::Paper => (2e-3, 1.2, 0.4, 0.2),
+            Preset::Quick => (12e-3, 1.2, 0.3, 0.3),
+            Preset::Tiny => (16e-3, 1.0, 0.25, 0.3),
         };
         FieldSetup { radius, length, width, bed_depth, rotor_radius: 0.225, knife_width: 0.12 }
     }
@@ -124,10 +130,11 @@ pub fn run(cfg: &mut TrialConfig<'_>) -> Result<TrialReport, TrialError> {
     world.add_wall(plane("front", Vec3::new(len, 0.0, 0.0), -Vec3::x()))?;
     world.add_wall(plane("left", Vec3::new(0.0, -hw, 0.0), Vec3::y()))?;
     world.add_wall(plane("right", Vec3::new(0.0, hw, 0.0), -Vec3::y()))?;
-    // A single Hertz impact of the knife on this soil overlaps by about a third of a radius at
-    // any particle size ((ρv²/E*)^⅖ sets δ/R), and particles the knives squeeze out and throw
-    // meet others at twice the tip speed: deep overlaps here are the soil's softness (the paper's
-    // 2.73 MPa), not a diverging integration, which non-finite values still catch.
+    // The knife rams a clump into the soil ahead of it at up to the tip speed, 5.9 m/s: with the
+    // paper's soft soil (G = 2.73 MPa) Hertz theory puts that overlap near half a radius at any
+    // particle size (δ/R ∝ (ρv²/E*)^⅖), and the runs show 0.5 R. Deep overlaps here are the
+    // soil's softness, as in EDEM with these parameters, not a diverging integration, which
+    // non-finite values and overlaps past one radius still catch.
     world.set_overlap_limit(1.0)?;
     let out = cfg.out_dir.clone();
     setup::create_dir(&out)?;
@@ -174,16 +181,43 @@ pub fn run(cfg: &mut TrialConfig<'_>) -> Result<TrialReport, TrialError> {
     let surface = tops[((tops.len() - 1) as f64 * 0.95) as usize] + s.radius;
     let strip = [-0.5 * s.knife_width, 0.5 * s.knife_width];
     let params = FieldParams::new(Vec3::x(), Vec3::y(), surface, strip);
-    let initial = world.bodies.position.clone();
-    let tags = depth_layers(&initial, &params, &LAYERS).map_err(measure_err)?;
-    world.bodies.tag.clone_from(&tags);
 
-    // The rotor starts behind the bin, clear of the soil (the back wall holds only particles),
-    // with its shaft at the height that puts the tips at the working depth, and runs forward until
-    // its tips are 50 mm short of the front wall.
-    let x0 = -(s.rotor_radius + d);
+    // The rotor starts inside the bin, at working depth, in a trench as a rotor part-way along a
+    // field works in: the clumps its knives would sweep are removed. Started behind the back
+    // wall, its knives swept through the wall's plane and pinched the soil they threw back
+    // against it (a kinematic squeeze that no time step resolves); here the back wall stays
+    // `REAR_CLEARANCE` behind the rotor and falls further behind as it advances. It runs forward
+    // until its tips are 50 mm short of the front wall.
+    let x0 = s.rotor_radius + REAR_CLEARANCE;
     let shaft = Vec3::new(x0, 0.0, surface - WORKING_DEPTH + s.rotor_radius);
     let travel = len - s.rotor_radius - 0.05 - x0;
+    if travel < 2.0 * d {
+        return Err(TrialError::Parameter {
+            name: "field bin length".into(),
+            reason: format!("{len} m leaves the rotor no room to travel"),
+        });
+    }
+    let in_trench: Vec<bool> = (0..world.bodies.len())
+        .map(|b| {
+            world.body_sphere_range(b).any(|k| {
+                let (p, r) = (world.spheres.position[k], world.spheres.radius[k]);
+                let (dx, dz) = (p.x - shaft.x, p.z - shaft.z);
+                p.y.abs() < 0.5 * s.knife_width + r && dx.hypot(dz) < s.rotor_radius + r
+            })
+        })
+        .collect();
+    world.remove_bodies(&in_trench)?;
+    // The layers are tagged where the rotor works all the way through them: from the face of the
+    // trench to the shaft's last position, the paper's tracers buried in the machine's path.
+    let initial = world.bodies.position.clone();
+    let mut tags = depth_layers(&initial, &params, &LAYERS).map_err(measure_err)?;
+    let worked = [x0 + s.rotor_radius, x0 + travel];
+    for (tag, p) in tags.iter_mut().zip(&initial) {
+        if !(worked[0] <= p.x && p.x <= worked[1]) {
+            *tag = UNTAGGED;
+        }
+    }
+    world.bodies.tag.clone_from(&tags);
     let t0 = world.time;
     let omega = SHAFT_RPM * std::f64::consts::TAU / 60.0;
     let mesh = rotor(&s)?;
@@ -203,9 +237,9 @@ pub fn run(cfg: &mut TrialConfig<'_>) -> Result<TrialReport, TrialError> {
             stop: t0 + travel / FORWARD_SPEED,
         },
     })?;
-    // The knife tips move at 5.9 m/s, fast against the soft soil (G = 2.73 MPa): impacts at that
-    // speed need a far shorter step than the 20 % of the Rayleigh time that suits the gravity
-    // flow of the bed's settling (at 8 % a jammed pair still overlapped past 0.9 R).
+    // The knife tips move at 5.9 m/s, fast against the soft soil: a clump rammed at that speed
+    // stays in contact for about 2.94·δ/v ≈ 3 ms, which this fraction of the Rayleigh time step
+    // resolves in some 35 steps at every preset (the bed settles at the default, a larger one).
     if let Some(r) = world.rayleigh_time_step() {
         world.set_time_step(DT_FRACTION * r)?;
     }
