@@ -90,8 +90,11 @@ fn repose_trial_is_reproducible_and_measures_a_pile_on_the_quick_preset() {
 }
 
 #[test]
-fn field_trial_measures_three_tagged_layers_and_draws_them() {
+fn field_trial_measures_three_tagged_layers_reproducibly_and_draws_them() {
     let r = run(TrialKind::Field, Preset::Tiny, SoilParams::default(), 1, 2, "field");
+    let again = run(TrialKind::Field, Preset::Tiny, SoilParams::default(), 1, 1, "field-1");
+    assert_eq!(r.response, again.response, "the same seed on 1 and 2 threads");
+    assert_eq!(r.run.steps, again.run.steps);
     let Some(Measurement::Field(m)) = &r.measurement else { panic!("no field measurement: {:?}", r.error) };
     assert_eq!(m.layers.len(), 3);
     assert!(m.layers.iter().all(|l| l.count > 10 && l.share_displaced > 0.5), "{:?}", m.layers);
