@@ -29,6 +29,14 @@ enum Command {
     Run(cmd::run::RunArgs),
     /// Run a calibration trial (repose, slide, field) and measure it automatically.
     Trial(cmd::trial::TrialArgs),
+    /// Run a worker: claim runs from a server, run them on this machine and upload the results.
+    Worker(cmd::worker::WorkerArgs),
+    /// Run the server: campaigns over HTTP, the SQLite job queue, analysis.
+    Server(cmd::server::ServerArgs),
+    /// Create bearer tokens in the server's database.
+    Token(cmd::token::TokenArgs),
+    /// Submit and follow campaigns on a running server.
+    Campaign(cmd::campaign::CampaignArgs),
 }
 
 fn main() -> ExitCode {
@@ -40,6 +48,10 @@ fn main() -> ExitCode {
         Command::Bench(args) => cmd::bench::run(args),
         Command::Run(args) => cmd::run::run(args),
         Command::Trial(args) => cmd::trial::run(args),
+        Command::Worker(args) => cmd::worker::run(args),
+        Command::Server(args) => cmd::server::run(args),
+        Command::Token(args) => cmd::token::run(args),
+        Command::Campaign(args) => cmd::campaign::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,6 +1,12 @@
-//! The demcal server.
-//!
-//! An axum HTTP API over an SQLite job queue (sqlx, migrations in the top-level `migrations/`):
-//! campaigns of design points, leases for workers, streamed progress, and the response-surface
-//! analysis of finished campaigns through the `rsm` crate. It is built under its own issue; the
-//! workspace reserves its place now.
+//! The demcal server: campaigns over a versioned REST API, run points stored in SQLite as a job
+//! queue with leases, workers that pull jobs over HTTP, and the analysis of finished campaigns.
+
+pub mod analysis;
+pub mod api;
+pub mod finish;
+pub mod plan;
+pub mod serve;
+pub mod store;
+
+pub use serve::{Bound, ServerConfig, bind};
+pub use store::{QueuePolicy, Store};

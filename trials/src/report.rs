@@ -64,6 +64,20 @@ impl TrialKind {
             TrialKind::Field => "field",
         }
     }
+
+    /// The trial of a name (`repose`, `slide`, `field`).
+    pub fn parse(name: &str) -> Option<TrialKind> {
+        [TrialKind::Repose, TrialKind::Slide, TrialKind::Field].into_iter().find(|k| k.name() == name)
+    }
+
+    /// What the response is, for tables and reports.
+    pub fn response_label(self) -> &'static str {
+        match self {
+            TrialKind::Repose => "repose angle (°)",
+            TrialKind::Slide => "sliding angle (°)",
+            TrialKind::Field => "deep-layer forward displacement (mm)",
+        }
+    }
 }
 
 /// A trial's measurement.

@@ -11,7 +11,7 @@
 //! |---|---|---|---|---|
 //! | paper | 1 mm | 70 × 220 mm | 700 g (the paper's) | ~50,000 clumps |
 //! | quick | 2 mm | 40 × 160 mm | 90 g | ~1,000 clumps |
-//! | tiny | 2 mm | 30 × 60 mm | 8 g | ~70 clumps |
+//! | tiny | 2 mm | 25 × 100 mm | 25 g | ~290 clumps |
 //!
 //! The quick cylinder is narrow and tall so that its column keeps a height of about twice its
 //! diameter, as the paper's does: a squat column (50 mm wide, 45 mm tall) slumps only at its
@@ -58,6 +58,13 @@ pub struct ReposeSetup {
     /// flanks would otherwise hold only 5-7 surface points in the fitting band (a third of the
     /// quick piles were refused for a flank with 4).
     pub bin_width_d: f64,
+    /// Lowest pile measured, in mean diameters ([`ReposeParams::min_height_d`]): the default 5,
+    /// and 4 for the tiny preset, whose 300-clump piles stand about 4.5 d high (plumbing, not
+    /// physics).
+    pub min_height_d: f64,
+    /// Fewest surface points per flank fit ([`ReposeParams::min_flank_points`]): the default 5,
+    /// and 4 for the tiny preset's small piles.
+    pub min_flank_points: usize,
 }
 
 impl ReposeSetup {
@@ -73,6 +80,8 @@ impl ReposeSetup {
                 settle_cap: 1.5,
                 rest_cap: 3.0,
                 bin_width_d: 1.0,
+                min_height_d: 5.0,
+                min_flank_points: 5,
             },
             Preset::Quick => ReposeSetup {
                 radius: 2e-3,
@@ -83,16 +92,20 @@ impl ReposeSetup {
                 settle_cap: 0.6,
                 rest_cap: 1.0,
                 bin_width_d: 0.5,
+                min_height_d: 5.0,
+                min_flank_points: 5,
             },
             Preset::Tiny => ReposeSetup {
                 radius: 2e-3,
-                cylinder_diameter: 0.03,
-                cylinder_height: 0.06,
-                mass: 0.008,
+                cylinder_diameter: 0.025,
+                cylinder_height: 0.1,
+                mass: 0.025,
                 lift_speed: 0.1,
                 settle_cap: 0.4,
                 rest_cap: 0.6,
                 bin_width_d: 0.5,
+                min_height_d: 4.0,
+                min_flank_points: 4,
             },
         }
     }
@@ -177,7 +190,12 @@ pub fn run(cfg: &mut TrialConfig<'_>) -> Result<TrialReport, TrialError> {
         return finish(report, &world, &out);
     }
     let positions: Vec<nalgebra::Vector3<f64>> = world.spheres.position.clone();
-    let params = ReposeParams { bin_width_d: s.bin_width_d, ..ReposeParams::on_floor(0.0).with_axis(0.0, 0.0) };
+    let params = ReposeParams {
+        bin_width_d: s.bin_width_d,
+        min_height_d: s.min_height_d,
+        min_flank_points: s.min_flank_points,
+        ..ReposeParams::on_floor(0.0).with_axis(0.0, 0.0)
+    };
     match surface_profiles(&positions, &world.spheres.radius, &params) {
         Ok(profiles) => {
             let measured = measure_repose(&positions, &world.spheres.radius, &params);
