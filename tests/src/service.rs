@@ -78,10 +78,16 @@ pub struct Worker {
 impl Worker {
     /// Starts `demcal worker` with one thread.
     pub fn start(url: &str, token: &str, name: &str, dir: &Path) -> Worker {
+        Worker::start_with(url, token, name, dir, &[])
+    }
+
+    /// Starts `demcal worker` with one thread and `extra` flags.
+    pub fn start_with(url: &str, token: &str, name: &str, dir: &Path, extra: &[&str]) -> Worker {
         let log = dir.join(format!("{name}.log"));
         let child = Command::new(demcal_bin())
             .args(["worker", "--server", url, "--token", token, "--threads", "1", "--name", name, "--poll", "0.2"])
             .args(["--work-dir", dir.join(name).to_str().unwrap()])
+            .args(extra)
             .stdout(Stdio::null())
             .stderr(std::fs::File::create(&log).unwrap())
             .spawn()

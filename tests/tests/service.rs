@@ -264,3 +264,84 @@ fn the_openapi_document_lists_every_route() {
     }
     assert!(doc["components"]["schemas"]["CampaignSpec"].is_object());
 }
+
+fn quick_pile() -> Value {
+    json!({
+        "name": "one quick pile",
+        "trial": "repose",
+        "preset": "quick",
+        "design": {"kind": "verification", "seeds": 1}
+    })
+}
+
+#[test]
+fn a_terminated_worker_gives_its_unfinished_job_back_after_the_grace() {
+    let dir = temp_dir("sigterm");
+    let server = Server::start(&dir.join("demcal.sqlite"), "127.0.0.1:0", &[]);
+    let submit = Client::new(&server.url, Some(&token(&server.db, "submit")));
+    let wt = token(&server.db, "worker");
+    let (_, c) = submit.send("POST", "/api/v1/campaigns", Some(quick_pile()));
+    let id = c["id"].as_str().unwrap().to_string();
+    let mut w = Worker::start_with(&server.url, &wt, "leaving", &dir, &["--grace", "1"]);
+    submit.wait_for(&format!("/api/v1/campaigns/{id}/runs"), Duration::from_secs(60), |r| r[0]["state"] == "running");
+    let status = w.terminate(Duration::from_secs(30)).expect("the worker exits within the grace and a little");
+    assert!(status.success(), "{status:?}");
+    let runs = submit.get(&format!("/api/v1/campaigns/{id}/runs"));
+    assert_eq!((runs[0]["state"].as_str(), runs[0]["attempt"].as_u64()), (Some("queued"), Some(1)), "{runs}");
+    assert_eq!(runs[0]["error"], Value::Null, "a release is not a failure");
+}
+
+#[test]
+fn a_cancelled_campaign_stops_its_running_job_at_the_next_heartbeat() {
+    let dir = temp_dir("cancel");
+    let server = Server::start(&dir.join("demcal.sqlite"), "127.0.0.1:0", &[]);
+    let submit = Client::new(&server.url, Some(&token(&server.db, "submit")));
+    let wt = token(&server.db, "worker");
+    let mut spec = quick_pile();
+    spec["design"]["seeds"] = json!(3);
+    let (_, c) = submit.send("POST", "/api/v1/campaigns", Some(spec));
+    let id = c["id"].as_str().unwrap().to_string();
+    let _w = Worker::start(&server.url, &wt, "busy", &dir);
+    submit.wait_for(&format!("/api/v1/campaigns/{id}/runs"), Duration::from_secs(60), |r| r[0]["state"] == "running");
+    let (s, c) = submit.send("POST", &format!("/api/v1/campaigns/{id}/cancel"), Some(json!({})));
+    assert_eq!((s, c["state"].as_str()), (200, Some("cancelled")), "{c}");
+    let runs = submit.wait_for(&format!("/api/v1/campaigns/{id}/runs"), Duration::from_secs(20), |r| {
+        r.as_array().unwrap().iter().all(|r| r["state"] == "cancelled")
+    });
+    assert_eq!(runs.as_array().unwrap().len(), 3);
+    let workers = submit.get("/api/v1/workers");
+    assert_eq!(workers[0]["current_run"], Value::Null, "the worker let go of it: {workers}");
+    assert_eq!(submit.send("POST", &format!("/api/v1/campaigns/{id}/cancel"), Some(json!({}))).0, 409);
+}
+
+#[test]
+fn events_stream_every_state_change_as_server_sent_events() {
+    use std::io::{BufRead, BufReader, Write};
+    let dir = temp_dir("sse");
+    let server = Server::start(&dir.join("demcal.sqlite"), "127.0.0.1:0", &[]);
+    let read = token(&server.db, "read");
+    let submit = Client::new(&server.url, Some(&token(&server.db, "submit")));
+    let (_, c) = submit.send("POST", "/api/v1/campaigns", Some(verification(2)));
+    let id = c["id"].as_str().unwrap().to_string();
+    let mut s = std::net::TcpStream::connect(server.addr()).unwrap();
+    s.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
+    write!(s, "GET /api/v1/campaigns/{id}/events?after=0 HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer {read}\r\n\r\n")
+        .unwrap();
+    let mut lines = BufReader::new(s).lines();
+    let status = lines.next().unwrap().unwrap();
+    assert!(status.contains("200"), "{status}");
+    let mut events = Vec::new();
+    // The stream starts with the campaign's creation; a cancel follows live.
+    let _ = submit.send("POST", &format!("/api/v1/campaigns/{id}/cancel"), Some(json!({})));
+    for line in lines.map_while(Result::ok) {
+        if let Some(data) = line.strip_prefix("data: ") {
+            let e: Value = serde_json::from_str(data).unwrap();
+            assert_eq!(e["campaign_id"], id.as_str());
+            events.push(e["data"]["state"].as_str().unwrap_or("").to_string());
+            if events.len() == 2 {
+                break;
+            }
+        }
+    }
+    assert_eq!(events, ["running", "cancelled"]);
+}
