@@ -31,6 +31,8 @@ enum Command {
     Trial(cmd::trial::TrialArgs),
     /// Run a worker: claim runs from a server, run them on this machine and upload the results.
     Worker(cmd::worker::WorkerArgs),
+    /// The paper's whole calibration (or yours): campaigns, local workers, fits, optimum, verification, field check, report.
+    Calibrate(cmd::calibrate::CalibrateArgs),
     /// Run the server: campaigns over HTTP, the SQLite job queue, analysis.
     Server(cmd::server::ServerArgs),
     /// Create bearer tokens in the server's database.
@@ -49,6 +51,7 @@ fn main() -> ExitCode {
         Command::Run(args) => cmd::run::run(args),
         Command::Trial(args) => cmd::trial::run(args),
         Command::Worker(args) => cmd::worker::run(args),
+        Command::Calibrate(args) => cmd::calibrate::run(args),
         Command::Server(args) => cmd::server::run(args),
         Command::Token(args) => cmd::token::run(args),
         Command::Campaign(args) => cmd::campaign::run(args),

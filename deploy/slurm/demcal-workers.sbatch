@@ -23,6 +23,7 @@
 # run back to the server, which queues it again at once; it exits 0. To drain the array by hand
 # the same way, signal the steps rather than cancelling outright:
 #
+#   scancel --state=PENDING JOBID                   # the tasks not started yet, then
 #   scancel --signal=TERM JOBID                     # graceful: each worker releases its run
 #   scancel JOBID                                   # abrupt: SIGKILL after the site's KillWait
 #

@@ -3,14 +3,14 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-/// What a bearer token may do. Each role includes the rights of those below it in this list,
-/// except `worker`, which may only run jobs (and read).
+/// What a bearer token may do: `admin` everything; `submit` and `worker` each their own writes
+/// and reading; `read` only reading.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, ToSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Role {
-    /// Everything: tokens, deleting campaigns.
+    /// Everything, and creating tokens.
     Admin,
-    /// Submit, cancel and retry campaigns and runs.
+    /// Submit, cancel, delete and retry campaigns and runs.
     Submit,
     /// Claim and run jobs.
     Worker,

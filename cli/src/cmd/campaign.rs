@@ -207,6 +207,24 @@ impl Api {
         Ok(Api { base, token, http })
     }
 
+    /// GET a JSON answer into a type.
+    pub async fn get_json<T: serde::de::DeserializeOwned>(&self, path: &str) -> Result<T> {
+        Ok(serde_json::from_value(self.send(reqwest::Method::GET, path, None).await?)?)
+    }
+
+    /// GET raw bytes (a run's file).
+    pub async fn bytes(&self, path: &str) -> Result<Vec<u8>> {
+        let mut req = self.http.get(format!("{}/{path}", self.base));
+        if let Some(t) = &self.token {
+            req = req.bearer_auth(t);
+        }
+        let resp = req.send().await.with_context(|| format!("reach {}", self.base))?;
+        if !resp.status().is_success() {
+            bail!("GET {path}: the server answered {}", resp.status());
+        }
+        Ok(resp.bytes().await?.to_vec())
+    }
+
     /// Sends a request; a refusal becomes an error with the server's message and fields.
     pub async fn send(&self, method: reqwest::Method, path: &str, body: Option<Value>) -> Result<Value> {
         let mut req = self.http.request(method, format!("{}/{path}", self.base));
