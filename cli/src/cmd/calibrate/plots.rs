@@ -27,8 +27,8 @@ pub fn contour(fit: &Fit, a: usize, b: usize, held: &[f64], target: f64, respons
     }
     let ticks = svgplot::nice_ticks(lo, hi, 8);
     let natural = |k: usize, c: f64| f[k].to_natural(c);
-    let mut plot = Plot::new(460, 380)
-        .title(format!("{response}: {} × {}", f[a].name, f[b].name))
+    let mut plot = Plot::new(520, 400)
+        .title(format!("{response}, others at the chosen solution"))
         .x_label(f[a].name.clone())
         .y_label(f[b].name.clone())
         .x_range(f[a].low, f[a].high)
@@ -38,13 +38,17 @@ pub fn contour(fit: &Fit, a: usize, b: usize, held: &[f64], target: f64, respons
         levels.push((target, Style::new("#c0392b").width(2.5).named(format!("target {target}"))));
     }
     for (level, style) in levels {
+        // Only the first segment of a level carries its legend name.
+        let mut style = Some(style);
+        let plain = style.as_ref().map(|s| Style::new(s.color.clone()).width(s.stroke_width)).expect("a style");
         for seg in marching_squares(&grid, level) {
             let p = |(i, j): (f64, f64)| {
                 (natural(a, -1.0 + 2.0 * i / (n - 1) as f64), natural(b, -1.0 + 2.0 * j / (n - 1) as f64))
             };
-            plot = plot.line(&[p(seg.0), p(seg.1)], style.clone());
+            plot = plot.line(&[p(seg.0), p(seg.1)], style.take().unwrap_or_else(|| plain.clone()));
         }
-        if let Some((i, j)) = label_point(&grid, level) {
+        // Tick levels are labelled on the plot; the target is named in the legend.
+        if let Some((i, j)) = label_point(&grid, level).filter(|_| ticks.values.contains(&level)) {
             plot = plot.text(natural(a, at(i)), natural(b, at(j)), svgplot::format_tick(level, ticks.step));
         }
     }
@@ -94,9 +98,9 @@ pub fn predicted_vs_actual(d: &[RunDiagnostic], response: &str) -> String {
     let pts: Vec<(f64, f64)> = d.iter().map(|r| (r.actual, r.predicted)).collect();
     let (lo, hi) =
         pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| (l.min(p.0).min(p.1), h.max(p.0).max(p.1)));
-    Plot::new(400, 360)
-        .title(format!("{response}: predicted vs actual"))
-        .x_label("actual")
+    Plot::new(420, 380)
+        .title("predicted vs actual")
+        .x_label(format!("actual {response}"))
         .y_label("predicted")
         .line(&[(lo, lo), (hi, hi)], Style::new("#999999").dashed("4 3"))
         .scatter(&pts, Style::palette(0).radius(4.0))
@@ -108,8 +112,8 @@ pub fn residuals(d: &[RunDiagnostic], response: &str) -> String {
     let pts: Vec<(f64, f64)> =
         d.iter().map(|r| (r.run as f64, r.externally_studentized.unwrap_or(r.residual))).collect();
     let studentized = d.iter().all(|r| r.externally_studentized.is_some());
-    Plot::new(400, 300)
-        .title(format!("{response}: residuals vs run order"))
+    Plot::new(460, 320)
+        .title(format!("{response}: residuals"))
         .x_label("run (in order of the fitted runs)")
         .y_label(if studentized { "externally studentized residual" } else { "residual" })
         .hline(0.0, "", Style::new("#999999"))
@@ -122,8 +126,8 @@ pub fn residuals(d: &[RunDiagnostic], response: &str) -> String {
 pub fn verification(row: &VerificationRow, response: &str) -> String {
     let pts: Vec<(f64, f64)> = row.simulated.responses.iter().enumerate().map(|(i, v)| (i as f64 + 1.0, *v)).collect();
     let n = pts.len().max(1) as f64;
-    let mut plot = Plot::new(400, 300)
-        .title(format!("{response}: verification runs against the prediction interval"))
+    let mut plot = Plot::new(460, 320)
+        .title("verification runs and the 95% prediction interval")
         .x_label("verification run")
         .y_label(response.to_string())
         .x_range(0.5, n + 0.5)
