@@ -32,7 +32,7 @@ pub struct Bound {
 }
 
 /// Opens the database and binds the address.
-pub async fn bind(config: &ServerConfig) -> anyhow_free::Result<Bound> {
+pub async fn bind(config: &ServerConfig) -> error::Result<Bound> {
     let store = Store::open(&config.db).await?;
     let listener = tokio::net::TcpListener::bind(config.listen).await?;
     let addr = listener.local_addr()?;
@@ -53,7 +53,7 @@ impl Bound {
     }
 
     /// Serves until `shutdown` resolves, then lets the requests in flight finish.
-    pub async fn serve(self, shutdown: impl Future<Output = ()> + Send + 'static) -> anyhow_free::Result<()> {
+    pub async fn serve(self, shutdown: impl Future<Output = ()> + Send + 'static) -> error::Result<()> {
         crate::finish::catch_up(&self.state).await;
         let reaper = {
             let state = self.state.clone();
@@ -79,8 +79,8 @@ impl Bound {
     }
 }
 
-/// Errors of binding and serving, without pulling anyhow into a library.
-pub mod anyhow_free {
+/// Errors of binding and serving.
+pub mod error {
     /// A server error.
     #[derive(Debug, thiserror::Error)]
     pub enum Error {

@@ -60,7 +60,7 @@ fn a_box_behnken_campaign_completes_on_two_workers_with_one_result_per_run_and_a
     let measured = runs.iter().filter(|r| r["response"].is_number()).count();
     assert!(measured >= 11, "only {measured} of 14 piles measured: the quadratic needs 10");
     assert!(runs.iter().all(|r| r["files"].as_array().unwrap().iter().any(|f| f == "result.json")));
-    // Exactly one "done" event per run point.
+    // The uploaded result is served back.
     let (s, _) =
         submit.send("GET", &format!("/api/v1/runs/{}/files/result.json", runs[0]["id"].as_str().unwrap()), None);
     assert_eq!(s, 200);

@@ -50,17 +50,9 @@ pub async fn submit(state: &Shared, spec: CampaignSpec, verifies: Option<(Uuid, 
             )]));
         };
         let rank = from.rank.unwrap_or(chosen);
-        let solution = optimum["solutions"].as_array().and_then(|s| s.iter().find(|s| s["rank"] == rank));
-        let Some(solution) = solution else {
-            return Err(ApiErr::fields(vec![FieldError::new(
-                "fixed_from.rank",
-                format!("no solution of rank {rank}"),
-            )]));
-        };
-        inherited = parent.spec.fixed.clone();
-        for (f, v) in parent.spec.factors.iter().zip(solution["natural"].as_array().into_iter().flatten()) {
-            inherited.insert(f.name.clone(), v.as_f64().unwrap_or(f64::NAN));
-        }
+        inherited = parameters_at(&parent, &optimum, rank).ok_or_else(|| {
+            ApiErr::fields(vec![FieldError::new("fixed_from.rank", format!("no solution of rank {rank}"))])
+        })?;
         stage_of = Some(parent.id);
     }
     let mut new = plan(&spec, &inherited).map_err(ApiErr::fields)?;
@@ -69,6 +61,19 @@ pub async fn submit(state: &Shared, spec: CampaignSpec, verifies: Option<(Uuid, 
     let view = state.store.create_campaign(new).await?;
     tracing::info!(campaign = %view.id, runs = view.counts.total, "campaign {:?} created", view.name);
     Ok(view)
+}
+
+/// A campaign's fixed parameters with its factors at the stored optimum's solution of `rank`
+/// (natural units): what a staged campaign inherits and a verification runs. `None` when there
+/// is no such solution.
+fn parameters_at(parent: &CampaignView, optimum: &Value, rank: usize) -> Option<BTreeMap<String, f64>> {
+    let solution = optimum["solutions"].as_array()?.iter().find(|s| s["rank"] == rank)?;
+    let natural = solution["natural"].as_array()?;
+    let mut fixed = parent.spec.fixed.clone();
+    for (f, v) in parent.spec.factors.iter().zip(natural) {
+        fixed.insert(f.name.clone(), v.as_f64()?);
+    }
+    Some(fixed)
 }
 
 /// All campaigns, newest first.
@@ -246,13 +251,8 @@ pub async fn verify(
         ));
     };
     let rank = req.rank.unwrap_or(chosen);
-    let Some(solution) = optimum["solutions"].as_array().and_then(|s| s.iter().find(|s| s["rank"] == rank)) else {
-        return Err(ApiErr::fields(vec![FieldError::new("rank", format!("no solution of rank {rank}"))]));
-    };
-    let mut fixed = parent.spec.fixed.clone();
-    for (f, v) in parent.spec.factors.iter().zip(solution["natural"].as_array().into_iter().flatten()) {
-        fixed.insert(f.name.clone(), v.as_f64().unwrap_or(f64::NAN));
-    }
+    let fixed = parameters_at(&parent, &optimum, rank)
+        .ok_or_else(|| ApiErr::fields(vec![FieldError::new("rank", format!("no solution of rank {rank}"))]))?;
     let seeds = req.seeds.unwrap_or(3);
     let spec = CampaignSpec {
         name: format!("{} — verification of solution {rank}", parent.spec.name),
