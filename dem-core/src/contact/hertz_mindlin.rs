@@ -157,13 +157,14 @@ pub fn contact_force(c: &PairConstants, inp: &ContactInput, state: &mut ContactS
     let root_n = (s_n * inp.m_star).sqrt();
     let f_n = f_el - c.damping * root_n * v_n;
 
-    // Rotate the stored spring into the current tangent plane, keeping its length.
+    // Rotate the stored spring into the current tangent plane, keeping its length (one square
+    // root of the ratio of the squared lengths, not two).
     let mut t = state.tangential;
-    let old = t.norm();
-    if old > 0.0 {
+    let old2 = t.norm_squared();
+    if old2 > 0.0 {
         t -= n * t.dot(&n);
-        let now = t.norm();
-        t = if now > 0.0 { t * (old / now) } else { Vec3::zeros() };
+        let now2 = t.norm_squared();
+        t = if now2 > 0.0 { t * (old2 / now2).sqrt() } else { Vec3::zeros() };
     }
     t += v_t * inp.dt;
     let spring = -t * s_t;
@@ -172,18 +173,20 @@ pub fn contact_force(c: &PairConstants, inp: &ContactInput, state: &mut ContactS
     // depends on the overlap alone), so the friction impulse of a sliding impact is then exactly μs
     // times the normal impulse, as rigid-body impact theory has it, and an attractive damping force
     // near separation adds no friction.
+    // Lengths are compared squared: a sticking contact (most of a pile's) takes no square root.
     let limit = c.static_friction * f_el.abs();
-    let spring_norm = spring.norm();
-    let (f_t, sliding) = if spring_norm > limit {
+    let limit2 = limit * limit;
+    let spring2 = spring.norm_squared();
+    let (f_t, sliding) = if spring2 > limit2 {
         // Gross sliding: the force is the Coulomb force along the spring, and the spring is rewound.
-        let scale = if spring_norm > 0.0 { limit / spring_norm } else { 0.0 };
+        let scale = limit / spring2.sqrt();
         t *= scale;
         (spring * scale, true)
     } else {
         let total = spring - v_t * (c.damping * root_n * c.shear_ratio);
-        let norm = total.norm();
+        let norm2 = total.norm_squared();
         // Damping may not push the total past the Coulomb limit either; the spring keeps its state.
-        if norm > limit { (total * (limit / norm), true) } else { (total, false) }
+        if norm2 > limit2 { (total * (limit / norm2.sqrt()), true) } else { (total, false) }
     };
     state.tangential = t;
     Some(ContactForce {

@@ -144,17 +144,22 @@ impl Placed {
         }
     }
 
+    /// The deepest of a mesh's [`Placed::hits`] (kept out of line: the analytic shapes' tests are
+    /// on the hot path of every sphere and step).
+    #[inline(never)]
+    fn deepest_mesh_hit(&self, c: &Vec3, r: f64, range: f64) -> Option<WallHit> {
+        let mut all = Vec::new();
+        self.hits(c, r, range, &mut all);
+        all.into_iter().max_by(|a, b| a.overlap.total_cmp(&b.overlap))
+    }
+
     /// The contact of a sphere (centre `c`, radius `r`) when its gap is below `range` (analytic
     /// shapes; for a mesh, the deepest of [`Placed::hits`]).
     #[inline]
     pub fn hit(&self, c: &Vec3, r: f64, range: f64) -> Option<WallHit> {
         let reach = r + range;
         let (q, fallback) = match self {
-            Placed::Mesh(..) => {
-                let mut all = Vec::new();
-                self.hits(c, r, range, &mut all);
-                return all.into_iter().max_by(|a, b| a.overlap.total_cmp(&b.overlap));
-            }
+            Placed::Mesh(..) => return self.deepest_mesh_hit(c, r, range),
             Placed::Plane { point, normal } => {
                 let d = (c - point).dot(normal);
                 if !(0.0..reach).contains(&d) {
@@ -179,10 +184,14 @@ impl Placed {
                     return None;
                 }
                 let radial = rel - axis * h;
-                let rho = radial.norm();
-                if (rho - radius).abs() >= reach || rho == 0.0 {
-                    return None; // far from the shell (or on the axis, equidistant from all of it)
+                // Far from the shell (or on the axis, equidistant from all of it): told from the
+                // squared distance, so the spheres in the bulk take no square root.
+                let rho2 = radial.norm_squared();
+                let (inner, outer) = (radius - reach, radius + reach);
+                if rho2 == 0.0 || rho2 >= outer * outer || (inner > 0.0 && rho2 <= inner * inner) {
+                    return None;
                 }
+                let rho = rho2.sqrt();
                 let dir = radial * (1.0 / rho);
                 let q = base + axis * h.clamp(0.0, *height) + dir * *radius;
                 (q, if rho <= *radius { -dir } else { dir })
