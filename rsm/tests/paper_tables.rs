@@ -211,7 +211,7 @@ fn paper_repose_unprinted_statistics_match_independent_computation() {
 
     // PRESS by brute force: refit the quadratic 29 times, each time without one run.
     let mut press = 0.0;
-    for leave in 0..t.len() {
+    for (leave, y_left_out) in y.iter().enumerate() {
         let rows: Vec<Vec<String>> = t
             .rows
             .iter()
@@ -224,7 +224,7 @@ fn paper_repose_unprinted_statistics_match_independent_computation() {
         let data = FitData::from_table(&sub, "repose_angle_deg", None, Some(a.factors.clone())).expect("data");
         let f = rsm::fit(&data, &ModelKind::Quadratic).expect("fit");
         let x: Vec<f64> = t.rows[leave][1..5].to_vec();
-        press += (y[leave] - f.predict_natural(&x)).powi(2);
+        press += (y_left_out - f.predict_natural(&x)).powi(2);
     }
     let s = &a.statistics;
     assert!((s.press.expect("PRESS") - press).abs() < 1e-6 * press, "{:?} vs {press}", s.press);
