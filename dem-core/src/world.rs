@@ -809,7 +809,11 @@ impl World {
                         let rad = spheres.radius[s];
                         for &(k, first) in &nl.entries[nl.start[s] as usize..nl.start[s + 1] as usize] {
                             let o = &pairs_out[k as usize];
-                            let (fs, ns) = if first { (o.force, o.normal) } else { (-o.force, -o.normal) };
+                            // A sign rather than a branch: which end of a pair a sphere is follows
+                            // no pattern, so a branch would be mispredicted about every other
+                            // entry. (Multiplying by ±1 is exact: the sums are unchanged.)
+                            let sign = if first { 1.0 } else { -1.0 };
+                            let (fs, ns) = (o.force * sign, o.normal * sign);
                             let lever = rad - 0.5 * o.overlap;
                             f += fs;
                             if plain {
