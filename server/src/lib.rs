@@ -3,7 +3,9 @@
 
 pub mod analysis;
 pub mod api;
+pub mod dashboard;
 pub mod finish;
+pub mod picture;
 pub mod plan;
 pub mod serve;
 pub mod store;

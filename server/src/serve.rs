@@ -42,6 +42,7 @@ pub async fn bind(config: &ServerConfig) -> error::Result<Bound> {
         open_read: config.open_read,
         claims: Default::default(),
         empty_claims: Default::default(),
+        stopping: tokio::sync::watch::Sender::new(false),
     });
     Ok(Bound { listener, state, addr })
 }
@@ -72,6 +73,11 @@ impl Bound {
             })
         };
         tracing::info!("demcal server listening on http://{}", self.addr);
+        let stopping = self.state.stopping.clone();
+        let shutdown = async move {
+            shutdown.await;
+            let _ = stopping.send(true);
+        };
         let result = axum::serve(self.listener, router(self.state.clone())).with_graceful_shutdown(shutdown).await;
         reaper.abort();
         self.state.store.pool().close().await;

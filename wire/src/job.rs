@@ -55,6 +55,40 @@ pub struct Progress {
     pub angle_deg: Option<f64>,
     /// Wall time since the run began, s.
     pub elapsed_s: f64,
+    /// The trial's progress reports since the previous heartbeat, oldest first (the fields above
+    /// are the latest): the server keeps them as the run's time series for its charts. Empty from
+    /// a worker that sends only the latest.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub samples: Vec<ProgressSample>,
+}
+
+/// One progress report of a running trial: a point of its time series.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct ProgressSample {
+    /// Fraction of the trial's time cap simulated, 0–1.
+    pub fraction: f64,
+    /// Simulated time, s.
+    pub sim_time_s: f64,
+    /// Kinetic energy, J.
+    pub kinetic_energy_j: f64,
+    /// The angle estimate, degrees, once the trial has one.
+    #[serde(default)]
+    pub angle_deg: Option<f64>,
+    /// Wall time since the run began, s.
+    pub elapsed_s: f64,
+}
+
+impl Progress {
+    /// The latest report as a point of the time series.
+    pub fn sample(&self) -> ProgressSample {
+        ProgressSample {
+            fraction: self.fraction,
+            sim_time_s: self.sim_time_s,
+            kinetic_energy_j: self.kinetic_energy_j,
+            angle_deg: self.angle_deg,
+            elapsed_s: self.elapsed_s,
+        }
+    }
 }
 
 /// The answer to a heartbeat.

@@ -12,9 +12,9 @@ pub mod run;
 pub use campaign::{CampaignSpec, DesignSpec, FactorSpec, FixedFrom, Target};
 pub use error::{ApiError, FieldError};
 pub use event::Event;
-pub use job::{Claim, Completion, Failure, HeartbeatReply, Job, Progress, Release};
-pub use role::Role;
-pub use run::{CampaignState, CampaignView, RunCounts, RunState, RunView, WorkerView};
+pub use job::{Claim, Completion, Failure, HeartbeatReply, Job, Progress, ProgressSample, Release};
+pub use role::{Role, Whoami};
+pub use run::{CampaignState, CampaignView, CurrentJob, RunCounts, RunState, RunView, WorkerView};
 
 /// The API's path prefix.
 pub const API: &str = "/api/v1";

@@ -43,6 +43,16 @@ impl Role {
     }
 }
 
+/// `GET /api/v1/whoami`: what the caller's token may do, so a page shows only the actions it
+/// may take.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+pub struct Whoami {
+    /// The token's role; `None` for a reader without a token on an open-read server.
+    pub role: Option<Role>,
+    /// Whether the server lets anyone read without a token (`--open-read`).
+    pub open_read: bool,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

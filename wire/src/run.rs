@@ -123,6 +123,9 @@ pub struct CampaignView {
     pub eta_s: Option<f64>,
     /// Whether `GET .../analysis` has a fit.
     pub analysed: bool,
+    /// The rank of the solution chosen when an optimum was found (`GET …/optimum` has it).
+    #[serde(default)]
+    pub chosen_rank: Option<usize>,
 }
 
 /// One run point.
@@ -179,14 +182,39 @@ pub struct WorkerView {
     pub id: Uuid,
     /// Its name.
     pub name: String,
+    /// Unix time it was first seen, s.
+    #[serde(default)]
+    pub first_seen: f64,
     /// Unix time of its last claim or heartbeat, s.
     pub last_seen: f64,
     /// The run it holds.
     #[serde(default)]
     pub current_run: Option<Uuid>,
+    /// The run it holds, with its campaign and progress, for people.
+    #[serde(default)]
+    pub current_job: Option<CurrentJob>,
     /// Runs it finished.
     pub runs_done: u32,
     /// Mean wall time of those runs, s.
     #[serde(default)]
     pub mean_run_s: Option<f64>,
+}
+
+/// The run a worker holds, as the workers page shows it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct CurrentJob {
+    /// The run.
+    pub run: Uuid,
+    /// Its position in its campaign's run order, from 1.
+    pub run_order: u32,
+    /// Its campaign.
+    pub campaign: Uuid,
+    /// The campaign's name.
+    pub campaign_name: String,
+    /// Unix time the attempt started, s.
+    #[serde(default)]
+    pub started_at: Option<f64>,
+    /// Fraction of the trial's time cap simulated at the last heartbeat.
+    #[serde(default)]
+    pub fraction: Option<f64>,
 }

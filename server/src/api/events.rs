@@ -62,10 +62,15 @@ async fn stream(
         Some(id) => id,
         None => state.store.last_event_id().await?,
     };
+    // A stream ends when the server shuts down (a browser reconnects to the next one by itself).
+    let stopping = state.stopping.subscribe();
     let s = futures_util::stream::unfold(
-        (state, start, Vec::<wire::Event>::new()),
-        move |(state, mut after, mut pending)| async move {
+        (state, start, Vec::<wire::Event>::new(), stopping),
+        move |(state, mut after, mut pending, mut stopping)| async move {
             loop {
+                if *stopping.borrow() {
+                    return None;
+                }
                 if let Some(e) = pending.pop() {
                     after = e.id;
                     let sse = SseEvent::default()
@@ -73,18 +78,23 @@ async fn stream(
                         .event(e.kind.clone())
                         .json_data(&e)
                         .unwrap_or_else(|_| SseEvent::default().comment("unserialisable event"));
-                    return Some((Ok(sse), (state, after, pending)));
+                    return Some((Ok(sse), (state, after, pending, stopping)));
                 }
-                match state.store.events_since(after, campaign, 500).await {
+                let wait = match state.store.events_since(after, campaign, 500).await {
                     Ok(events) if !events.is_empty() => {
                         pending = events;
                         pending.reverse();
+                        continue;
                     }
-                    Ok(_) => tokio::time::sleep(Duration::from_millis(POLL_MS)).await,
+                    Ok(_) => Duration::from_millis(POLL_MS),
                     Err(e) => {
                         tracing::warn!("event stream: {e}");
-                        tokio::time::sleep(Duration::from_secs(1)).await;
+                        Duration::from_secs(1)
                     }
+                };
+                tokio::select! {
+                    _ = tokio::time::sleep(wait) => {}
+                    _ = stopping.changed() => return None,
                 }
             }
         },

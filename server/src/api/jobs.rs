@@ -69,8 +69,32 @@ fn check_progress(p: &Progress) -> ApiResult<()> {
             bad.push(FieldError::new(name, format!("must be finite, got {v}")));
         }
     }
+    if p.samples.len() > MAX_SAMPLES_PER_HEARTBEAT {
+        bad.push(FieldError::new(
+            "samples",
+            format!("at most {MAX_SAMPLES_PER_HEARTBEAT} reports a heartbeat, got {}", p.samples.len()),
+        ));
+    }
+    for (i, s) in p.samples.iter().enumerate() {
+        for (name, v) in [
+            ("fraction", Some(s.fraction)),
+            ("sim_time_s", Some(s.sim_time_s)),
+            ("kinetic_energy_j", Some(s.kinetic_energy_j)),
+            ("elapsed_s", Some(s.elapsed_s)),
+            ("angle_deg", s.angle_deg),
+        ] {
+            if let Some(v) = v
+                && !v.is_finite()
+            {
+                bad.push(FieldError::new(format!("samples[{i}].{name}"), format!("must be finite, got {v}")));
+            }
+        }
+    }
     if bad.is_empty() { Ok(()) } else { Err(ApiErr::fields(bad)) }
 }
+
+/// Most progress reports one heartbeat may carry (a worker thins what it collects to fewer).
+pub const MAX_SAMPLES_PER_HEARTBEAT: usize = 2000;
 
 /// The attempt of a file upload.
 #[derive(Debug, Deserialize, IntoParams)]

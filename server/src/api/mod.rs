@@ -3,12 +3,15 @@
 mod auth;
 mod body;
 mod campaigns;
+mod catalog;
 mod error;
 mod events;
 mod jobs;
 mod ops;
 mod runs;
 
+pub use auth::COOKIE;
+pub use catalog::{Catalog, catalog};
 pub use error::ApiErr;
 pub use ops::ApiDoc;
 
@@ -38,6 +41,9 @@ pub struct AppState {
     pub claims: AtomicU64,
     /// Claims answered empty since start.
     pub empty_claims: AtomicU64,
+    /// Raised when the server begins to shut down: event streams end then, so an open dashboard
+    /// does not hold the graceful shutdown forever.
+    pub stopping: tokio::sync::watch::Sender<bool>,
 }
 
 /// Shared state.
@@ -58,6 +64,8 @@ pub fn router(state: Shared) -> Router {
         .route("/runs/{id}", get(runs::get))
         .route("/runs/{id}/retry", post(runs::retry))
         .route("/runs/{id}/files/{name}", get(runs::file))
+        .route("/runs/{id}/progress", get(runs::progress))
+        .route("/runs/{id}/picture.svg", get(runs::picture))
         .route("/jobs/claim", post(jobs::claim))
         .route("/jobs/{id}/heartbeat", post(jobs::heartbeat))
         .route("/jobs/{id}/complete", post(jobs::complete))
@@ -65,6 +73,8 @@ pub fn router(state: Shared) -> Router {
         .route("/jobs/{id}/release", post(jobs::release))
         .route("/jobs/{id}/files/{name}", put(jobs::put_file).layer(DefaultBodyLimit::max(MAX_FILE_BYTES)))
         .route("/workers", get(ops::workers))
+        .route("/whoami", get(ops::whoami))
+        .route("/catalog", get(catalog::get))
         .route("/tokens", post(ops::create_token))
         .route("/events", get(events::all_events))
         .route("/openapi.json", get(ops::openapi))
@@ -72,8 +82,12 @@ pub fn router(state: Shared) -> Router {
         .layer(axum::middleware::from_fn_with_state(state.clone(), auth::authenticate));
     Router::new()
         .nest(wire::API, api)
+        .merge(crate::dashboard::routes())
         .route("/healthz", get(ops::healthz))
         .route("/metrics", get(ops::metrics))
         .layer(DefaultBodyLimit::max(MAX_JSON_BYTES))
         .with_state(state)
 }
+
+#[cfg(test)]
+mod tests;

@@ -13,7 +13,7 @@ use std::fmt::Write;
 use std::sync::atomic::Ordering;
 use utoipa::{OpenApi, ToSchema};
 use uuid::Uuid;
-use wire::{ApiError, Role, WorkerView};
+use wire::{ApiError, Role, Whoami, WorkerView};
 
 /// The OpenAPI document, generated from the handlers and the wire types.
 #[derive(Debug, OpenApi)]
@@ -23,17 +23,20 @@ use wire::{ApiError, Role, WorkerView};
         super::campaigns::create, super::campaigns::list, super::campaigns::get, super::campaigns::runs,
         super::campaigns::cancel, super::campaigns::remove, super::campaigns::analysis, super::campaigns::optimum,
         super::campaigns::get_optimum, super::campaigns::verify, super::campaigns::verification,
-        super::runs::get, super::runs::retry, super::runs::file,
+        super::runs::get, super::runs::retry, super::runs::file, super::runs::progress, super::runs::picture,
+        super::catalog::get,
         super::jobs::claim, super::jobs::heartbeat, super::jobs::put_file, super::jobs::complete,
         super::jobs::fail, super::jobs::release,
         super::events::all_events, super::events::campaign_events,
-        workers, create_token, healthz, metrics, openapi
+        workers, whoami, create_token, healthz, metrics, openapi
     ),
     components(schemas(
         wire::CampaignSpec, wire::FactorSpec, wire::DesignSpec, wire::FixedFrom, wire::Target,
         wire::CampaignView, wire::CampaignState, wire::RunCounts, wire::RunView, wire::RunState, wire::WorkerView,
         wire::Claim, wire::Job, wire::Progress, wire::HeartbeatReply, wire::Completion, wire::Failure, wire::Release,
-        wire::ApiError, wire::FieldError, wire::Event, wire::Role,
+        wire::ApiError, wire::FieldError, wire::Event, wire::Role, wire::Whoami, wire::CurrentJob,
+        wire::ProgressSample, super::catalog::Catalog, super::catalog::TrialInfo, super::catalog::PresetInfo,
+        super::catalog::ParameterInfo, super::catalog::DesignInfo, super::catalog::Limits,
         super::campaigns::OptimumRequest, super::campaigns::OptimumReply, super::campaigns::VerifyRequest,
         crate::analysis::VerificationRow, crate::analysis::Replicates, TokenRequest, TokenReply
     )),
@@ -107,6 +110,24 @@ pub async fn metrics(State(state): State<Shared>) -> ApiResult<impl IntoResponse
 pub async fn workers(State(state): State<Shared>, headers: HeaderMap) -> ApiResult<Json<Vec<WorkerView>>> {
     require(&state, &headers, Role::Read).await?;
     Ok(Json(state.store.workers().await?))
+}
+
+/// The role of the caller's token: `role: null` without one (the page then shows its login
+/// form, or reads on an open-read server), 401 for a token the server does not know.
+#[utoipa::path(get, path = "/api/v1/whoami", tag = "ops",
+    responses((status = 200, body = Whoami), (status = 401, body = ApiError)))]
+pub async fn whoami(State(state): State<Shared>, headers: HeaderMap) -> ApiResult<Json<Whoami>> {
+    let role = match super::auth::presented(&headers, Role::Read) {
+        Some(token) => Some(
+            state
+                .store
+                .token_role(token)
+                .await?
+                .ok_or_else(|| ApiErr::new(StatusCode::UNAUTHORIZED, "unknown token"))?,
+        ),
+        None => None,
+    };
+    Ok(Json(Whoami { role, open_read: state.open_read }))
 }
 
 /// What `POST /api/v1/tokens` takes.

@@ -137,6 +137,16 @@ impl Store {
         Ok(runs.into_iter().filter_map(|r| by_id.remove(&r.id.to_string()).map(|rep| (r, rep))).collect())
     }
 
+    /// The trial's full report of a finished run (`None` before it finished).
+    pub async fn run_report(&self, id: Uuid) -> Result<Option<Value>> {
+        let text: Option<Option<String>> = sqlx::query_scalar("SELECT report FROM runs WHERE id = ?")
+            .bind(id.to_string())
+            .fetch_optional(&self.pool)
+            .await?;
+        let text = text.ok_or_else(|| StoreError::NotFound(format!("run {id}")))?;
+        Ok(text.map(|t| serde_json::from_str(&t)).transpose()?)
+    }
+
     /// Cancels a running campaign: queued runs are cancelled now, running ones at their next
     /// heartbeat.
     pub async fn cancel_campaign(&self, id: Uuid) -> Result<CampaignView> {
@@ -247,7 +257,7 @@ impl Store {
 }
 
 const CAMPAIGN_SELECT: &str = "SELECT c.id, c.name, c.spec, c.state, c.stage_of, c.verifies, c.created_at, c.finished_at,
-        c.analysis IS NOT NULL AS analysed,
+        c.analysis IS NOT NULL AS analysed, CASE WHEN c.optimum IS NULL THEN NULL ELSE c.chosen_rank END AS chosen_rank,
         (SELECT count(*) FROM runs r WHERE r.campaign_id = c.id AND r.state = 'queued') AS n_queued,
         (SELECT count(*) FROM runs r WHERE r.campaign_id = c.id AND r.state = 'running') AS n_running,
         (SELECT count(*) FROM runs r WHERE r.campaign_id = c.id AND r.state = 'done') AS n_done,
@@ -292,6 +302,7 @@ fn campaign_view(row: &SqliteRow) -> Result<CampaignView> {
         finished_at: row.try_get("finished_at")?,
         eta_s,
         analysed: row.try_get("analysed")?,
+        chosen_rank: row.try_get::<Option<i64>, _>("chosen_rank")?.map(|r| r as usize),
     })
 }
 

@@ -5,11 +5,13 @@
 mod campaigns;
 mod events;
 mod files;
+mod progress;
 mod queue;
 mod tokens;
 mod workers;
 
 pub use campaigns::{NewCampaign, NewRun};
+pub use progress::MAX_SAMPLES_PER_RUN;
 pub use queue::{ClaimOutcome, Finished, QueuePolicy};
 
 use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePoolOptions, SqliteSynchronous};

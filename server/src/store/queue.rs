@@ -6,7 +6,7 @@
 //! expired and the run was reclaimed, or it finished). An expired lease counts as a failure;
 //! after `max_attempts` failures the run is `failed` with the last error kept.
 
-use super::{Result, Store, StoreError, events, now, parse_uuid, workers};
+use super::{Result, Store, StoreError, events, now, parse_uuid, progress, workers};
 use serde_json::{Value, json};
 use sqlx::{Row, SqliteConnection};
 use std::collections::BTreeMap;
@@ -92,6 +92,7 @@ impl Store {
             .bind(campaign.to_string())
             .fetch_one(&mut *tx)
             .await?;
+        progress::forget_before(&mut tx, run, attempt).await?;
         workers::seen(&mut tx, worker, worker_name, Some(run), at).await?;
         events::insert(
             &mut tx,
@@ -132,12 +133,15 @@ impl Store {
             tx.commit().await?;
             return Ok(HeartbeatReply { proceed: false, lease_s: 0.0 });
         }
+        // The run keeps the latest values; the reports in between go to its time series.
+        let latest = Progress { samples: Vec::new(), ..progress.clone() };
         sqlx::query("UPDATE runs SET lease_expires = ?, progress = ? WHERE id = ?")
             .bind(at + policy.lease_s)
-            .bind(serde_json::to_string(progress)?)
+            .bind(serde_json::to_string(&latest)?)
             .bind(run.to_string())
             .execute(&mut *tx)
             .await?;
+        progress::record(&mut tx, run, progress.attempt, progress).await?;
         if let Some(w) = held.worker {
             sqlx::query("UPDATE workers SET last_seen = ?, current_run = ? WHERE id = ?")
                 .bind(at)

@@ -47,7 +47,15 @@ fn report(response: f64) -> serde_json::Value {
 }
 
 fn progress(attempt: u32) -> Progress {
-    Progress { attempt, fraction: 0.5, sim_time_s: 1.0, kinetic_energy_j: 1e-3, angle_deg: Some(30.0), elapsed_s: 2.0 }
+    Progress {
+        attempt,
+        fraction: 0.5,
+        sim_time_s: 1.0,
+        kinetic_energy_j: 1e-3,
+        angle_deg: Some(30.0),
+        elapsed_s: 2.0,
+        samples: Vec::new(),
+    }
 }
 
 #[tokio::test]
@@ -166,4 +174,111 @@ async fn a_reopened_database_keeps_campaigns_runs_and_events() {
     assert!(events.windows(2).all(|w| w[0].id < w[1].id));
     let runs = store.runs(id).await.unwrap();
     assert_eq!(runs.iter().filter(|r| r.response == Some(31.5)).count(), 1);
+}
+
+fn progress_at(attempt: u32, t: f64, samples: &[f64]) -> Progress {
+    let sample = |t: f64| wire::ProgressSample {
+        fraction: t / 10.0,
+        sim_time_s: t,
+        kinetic_energy_j: 1e-3 / (1.0 + t),
+        angle_deg: (t > 1.0).then_some(30.0 + t),
+        elapsed_s: 2.0 * t,
+    };
+    Progress {
+        attempt,
+        fraction: t / 10.0,
+        sim_time_s: t,
+        kinetic_energy_j: 1e-3 / (1.0 + t),
+        angle_deg: None,
+        elapsed_s: 2.0 * t,
+        samples: samples.iter().map(|&s| sample(s)).collect(),
+    }
+}
+
+#[tokio::test]
+async fn heartbeats_build_the_runs_time_series_and_a_new_attempt_starts_its_own() {
+    let (_d, store) = temp_store().await;
+    store.create_campaign(spec(1)).await.unwrap();
+    let policy = QueuePolicy { lease_s: 0.2, ..QueuePolicy::default() };
+    let w = Uuid::now_v7();
+    let j = job(store.claim(w, "w", &policy).await.unwrap());
+    // Before the trial's first report: zeros, no point.
+    let zeros = Progress { kinetic_energy_j: 0.0, ..progress_at(1, 0.0, &[]) };
+    store.heartbeat(j.run_id, &zeros, &policy).await.unwrap();
+    assert!(store.progress_history(j.run_id).await.unwrap().is_empty());
+    store.heartbeat(j.run_id, &progress_at(1, 0.3, &[0.1, 0.2, 0.3]), &policy).await.unwrap();
+    // A worker that sends only its latest values adds them once.
+    store.heartbeat(j.run_id, &progress_at(1, 0.5, &[]), &policy).await.unwrap();
+    store.heartbeat(j.run_id, &progress_at(1, 0.5, &[]), &policy).await.unwrap();
+    let times: Vec<f64> = store.progress_history(j.run_id).await.unwrap().iter().map(|s| s.sim_time_s).collect();
+    assert_eq!(times, [0.1, 0.2, 0.3, 0.5]);
+    // The run keeps the latest values only; the points went to the series.
+    let run = store.run(j.run_id).await.unwrap();
+    assert!(run.progress.unwrap().samples.is_empty());
+    // The progress event carries the points, for live charts.
+    let events = store.events_since(0, None, 100).await.unwrap();
+    let beat =
+        events.iter().find(|e| e.kind == "progress" && e.data["samples"].is_array()).expect("an event with samples");
+    assert_eq!(beat.data["samples"].as_array().unwrap().len(), 3);
+    // The lease runs out; the next attempt starts a fresh series.
+    tokio::time::sleep(std::time::Duration::from_millis(300)).await;
+    let again = job(store.claim(w, "w", &policy).await.unwrap());
+    assert_eq!(again.attempt, 2);
+    assert!(store.progress_history(j.run_id).await.unwrap().is_empty());
+    store.heartbeat(j.run_id, &progress_at(2, 0.2, &[0.2]), &policy).await.unwrap();
+    assert_eq!(store.progress_history(j.run_id).await.unwrap().len(), 1);
+}
+
+#[tokio::test]
+async fn a_long_series_is_thinned_to_the_bound_keeping_its_whole_span() {
+    let (_d, store) = temp_store().await;
+    store.create_campaign(spec(1)).await.unwrap();
+    let policy = QueuePolicy::default();
+    let j = job(store.claim(Uuid::now_v7(), "w", &policy).await.unwrap());
+    let per_beat = 100;
+    let beats = 3 * MAX_SAMPLES_PER_RUN as usize / per_beat;
+    for b in 0..beats {
+        let times: Vec<f64> = (0..per_beat).map(|k| (b * per_beat + k) as f64 * 0.01).collect();
+        store.heartbeat(j.run_id, &progress_at(1, *times.last().unwrap(), &times), &policy).await.unwrap();
+    }
+    let series = store.progress_history(j.run_id).await.unwrap();
+    assert!(series.len() as i64 <= MAX_SAMPLES_PER_RUN, "{} points", series.len());
+    assert!(series.len() as i64 > MAX_SAMPLES_PER_RUN / 4, "{} points", series.len());
+    assert_eq!(series[0].sim_time_s, 0.0, "the first point is kept");
+    approx::assert_relative_eq!(
+        series.last().unwrap().sim_time_s,
+        (beats * per_beat - 1) as f64 * 0.01,
+        max_relative = 1e-12
+    );
+    assert!(series.windows(2).all(|w| w[0].sim_time_s < w[1].sim_time_s), "in time order");
+}
+
+#[tokio::test]
+async fn a_worker_shows_its_current_job_with_campaign_and_progress() {
+    let (_d, store) = temp_store().await;
+    let c = store.create_campaign(spec(2)).await.unwrap();
+    let policy = QueuePolicy::default();
+    let w = Uuid::now_v7();
+    let j = job(store.claim(w, "node-7", &policy).await.unwrap());
+    store.heartbeat(j.run_id, &progress(j.attempt), &policy).await.unwrap();
+    let workers = store.workers().await.unwrap();
+    let job_view = workers[0].current_job.as_ref().expect("a current job");
+    assert_eq!((job_view.run, job_view.run_order, job_view.campaign), (j.run_id, 1, c.id));
+    assert_eq!((job_view.campaign_name.as_str(), job_view.fraction), ("test", Some(0.5)));
+    assert!(workers[0].first_seen > 0.0 && workers[0].first_seen <= workers[0].last_seen);
+    store.complete(j.run_id, j.attempt, &report(30.0)).await.unwrap();
+    let workers = store.workers().await.unwrap();
+    assert_eq!((workers[0].current_job.as_ref(), workers[0].runs_done), (None, 1));
+    assert_eq!(store.run_report(j.run_id).await.unwrap().unwrap()["response"], 30.0);
+    let queued = store.runs(c.id).await.unwrap().into_iter().find(|r| r.state == RunState::Queued).unwrap();
+    assert_eq!(store.run_report(queued.id).await.unwrap(), None);
+}
+
+#[tokio::test]
+async fn a_campaign_shows_its_chosen_rank_once_an_optimum_is_stored() {
+    let (_d, store) = temp_store().await;
+    let c = store.create_campaign(spec(1)).await.unwrap();
+    assert_eq!(c.chosen_rank, None);
+    store.set_optimum(c.id, &serde_json::json!({"solutions": []}), 2).await.unwrap();
+    assert_eq!(store.campaign(c.id).await.unwrap().chosen_rank, Some(2));
 }
