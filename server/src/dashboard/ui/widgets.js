@@ -56,3 +56,18 @@ export function facts(pairs) {
 export function section(title, ...body) {
   return h('section', { class: 'section' }, h('h2', {}, title), ...body);
 }
+
+// A button that runs one server action: asks first when `ask` is given, stays disabled while the
+// request runs, and is enabled again with `refused(err)` called if the server says no.
+export function actionButton({ cls, id, text, ask, act, refused }) {
+  return h('button', { class: cls, id, onclick: async (e) => {
+    if (ask && !confirm(ask)) return;
+    e.target.disabled = true;
+    try {
+      await act();
+    } catch (err) {
+      e.target.disabled = false;
+      refused(err);
+    }
+  } }, text);
+}

@@ -6,7 +6,7 @@ import * as api from '../api.js';
 import { h, fill, debounce } from '../dom.js';
 import { ago, dateTime, design, duration, label, labelUnit, now, resp, response, sig, shortId } from '../format.js';
 import { subscribe } from '../live.js';
-import { badge, countsText, eta, facts, notice, progressBar, section, stateBar } from '../widgets.js';
+import { actionButton, badge, countsText, eta, facts, notice, progressBar, section, stateBar } from '../widgets.js';
 
 /** How long a run took or has been going. */
 export function runDuration(r) {
@@ -84,17 +84,12 @@ export async function render(view, [id], ctx) {
   function header() {
     const c = campaign;
     const cancel = canAct && c.state === 'running'
-      ? h('button', { class: 'danger', id: 'cancel-campaign', onclick: async (e) => {
-          if (!confirm(`Cancel campaign "${c.name}"? Queued runs are cancelled now, running ones at their next heartbeat.`)) return;
-          e.target.disabled = true;
-          try {
-            campaign = await api.post(`/campaigns/${id}/cancel`);
-            header();
-          } catch (err) {
-            e.target.disabled = false;
-            fill(message, notice('error', `Cancel refused: ${err.message}`));
-          }
-        } }, 'Cancel campaign')
+      ? actionButton({
+          cls: 'danger', id: 'cancel-campaign', text: 'Cancel campaign',
+          ask: `Cancel campaign "${c.name}"? Queued runs are cancelled now, running ones at their next heartbeat.`,
+          act: async () => { campaign = await api.post(`/campaigns/${id}/cancel`); header(); },
+          refused: (err) => fill(message, notice('error', `Cancel refused: ${err.message}`)),
+        })
       : null;
     const left = c.counts.queued + c.counts.running;
     const fixed = Object.entries(c.spec.fixed);

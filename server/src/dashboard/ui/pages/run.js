@@ -6,7 +6,7 @@ import { h, fill, debounce } from '../dom.js';
 import { ago, dateTime, duration, labelUnit, pct, resp, response, sig } from '../format.js';
 import { subscribe } from '../live.js';
 import { lineChart } from '../charts.js';
-import { badge, facts, notice, progressBar, section } from '../widgets.js';
+import { actionButton, badge, facts, notice, progressBar, section } from '../widgets.js';
 import { runDuration } from './campaign.js';
 
 function measurementTable(report, trial) {
@@ -85,16 +85,11 @@ export async function render(view, [id], ctx) {
     const r = run;
     const p = r.progress;
     const retry = ctx.session.canSubmit && r.state === 'failed'
-      ? h('button', { class: 'primary', id: 'retry-run', onclick: async (e) => {
-          e.target.disabled = true;
-          try {
-            run = await api.post(`/runs/${id}/retry`);
-            header();
-          } catch (err) {
-            e.target.disabled = false;
-            fill(message, notice('error', `Retry refused: ${err.message}`));
-          }
-        } }, 'Retry run')
+      ? actionButton({
+          cls: 'primary', id: 'retry-run', text: 'Retry run',
+          act: async () => { run = await api.post(`/runs/${id}/retry`); header(); },
+          refused: (err) => fill(message, notice('error', `Retry refused: ${err.message}`)),
+        })
       : null;
     const params = [
       ...campaign.spec.factors.map((f) => [labelUnit(f.name), sig(r.factors[f.name], 6)]),
