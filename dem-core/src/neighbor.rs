@@ -72,6 +72,12 @@ impl NeighborList {
         self.invalidate();
     }
 
+    /// Sphere positions at the last build (empty before the first): until the next build no
+    /// sphere is more than half the skin from its reference.
+    pub fn reference(&self) -> &[Vec3] {
+        &self.reference
+    }
+
     /// Forces a rebuild at the next use (the contact state of surviving pairs is kept).
     pub fn invalidate(&mut self) {
         self.reference.clear();

@@ -14,7 +14,7 @@ use crate::neighbor::NeighborList;
 use crate::outcome::RunOutcome;
 use crate::particle::{Bodies, Spheres};
 use crate::timestep::{DEFAULT_FRACTION, rayleigh};
-use crate::wall::{Pose, Wall};
+use crate::wall::{FarMarks, Pose, Wall};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -125,7 +125,13 @@ pub struct World {
     neighbors: NeighborList,
     /// Largest JKR break-off gap of any sphere with each wall, m: the wall's detection range.
     wall_range: Vec<f64>,
+    /// Spheres too far from a wall to be tested against it this step.
+    wall_far: FarMarks,
     pair_out: Vec<PairOut>,
+    /// Whether each listed pair touches this step. `pair_out` is written only for those: two in
+    /// five listed pairs are skin-deep gaps (peer benchmark), and neither writing their zero lines
+    /// nor the gathers' reading them back is needed (skipping a zero adds nothing).
+    pair_touch: Vec<bool>,
     kin: Vec<SphereKin>,
     /// Gravity, m/s².
     pub gravity: Vec3,
@@ -203,7 +209,9 @@ impl Clone for World {
             wall_torque: self.wall_torque.clone(),
             neighbors: self.neighbors.clone(),
             wall_range: self.wall_range.clone(),
+            wall_far: self.wall_far.clone(),
             pair_out: self.pair_out.clone(),
+            pair_touch: self.pair_touch.clone(),
             kin: self.kin.clone(),
             gravity: self.gravity,
             dt: self.dt,
@@ -232,7 +240,9 @@ impl World {
             wall_torque: Vec::new(),
             neighbors: NeighborList::new(0.0),
             wall_range: Vec::new(),
+            wall_far: FarMarks::default(),
             pair_out: Vec::new(),
+            pair_touch: Vec::new(),
             kin: Vec::new(),
             gravity,
             dt: None,
@@ -504,6 +514,7 @@ impl World {
         }
         self.neighbors.renumber(&new_sphere);
         self.pair_out.clear();
+        self.pair_touch.clear();
         Ok(new_body)
     }
 
@@ -573,6 +584,11 @@ impl World {
     /// How many times the neighbour list has been built.
     pub fn neighbor_builds(&self) -> u64 {
         self.neighbors.builds
+    }
+
+    /// Number of sphere pairs in the neighbour list (touching or within the skin).
+    pub fn listed_pairs(&self) -> usize {
+        self.neighbors.pairs.len()
     }
 
     /// Number of active contacts (pairs and walls).
@@ -658,6 +674,7 @@ impl World {
         // advance every tangential spring a second time.
         if self.step == 0 {
             self.pair_out.clear();
+            self.pair_touch.clear();
             self.compute_forces(None);
         }
         Ok(())
@@ -703,13 +720,26 @@ impl World {
     /// with `kick = Some(h)`, each body then gets the closing half kick of the step by `h` in the
     /// same pass (its forces are final once its gather is done).
     fn compute_forces(&mut self, kick: Option<f64>) {
-        if self.update_sphere_positions() {
+        let rebuilt = self.update_sphere_positions();
+        if rebuilt {
             self.neighbors.rebuild(&self.spheres.position, &self.spheres.radius, &self.spheres.body);
         }
+        let poses: Vec<Pose> = self.walls.iter().map(|w| w.motion.pose(self.time)).collect();
+        let placed: Vec<crate::wall::Placed> = self.walls.iter().zip(&poses).map(|(w, p)| w.shape.placed(p)).collect();
+        self.wall_far.refresh(
+            rebuilt,
+            self.neighbors.reference(),
+            &self.spheres.radius,
+            self.neighbors.skin,
+            &poses,
+            &placed,
+            &self.wall_range,
+        );
         let dt = self.time_step();
         let nmat = self.materials.len();
         let (spheres, constants, kin) = (&self.spheres, &self.constants, &self.kin);
         self.pair_out.resize(self.neighbors.pairs.len(), PairOut::default());
+        self.pair_touch.resize(self.neighbors.pairs.len(), false);
         // Set when some pair overlaps beyond the limit; only then does `divergence` scan.
         // A flag, not a sum: which particle is reported is still decided by an ordered scan.
         let alarm = &self.alarm;
@@ -719,17 +749,17 @@ impl World {
             .par_iter()
             .zip(self.neighbors.state.par_iter_mut())
             .zip(self.pair_out.par_iter_mut())
-            .for_each(|((p, st), out)| {
+            .zip(self.pair_touch.par_iter_mut())
+            .for_each(|(((p, st), out), touch)| {
+                *touch = false;
                 let (ki, kj) = (&kin[p[0] as usize], &kin[p[1] as usize]);
                 let d = ki.position - kj.position;
                 let (ri, rj) = (ki.radius, kj.radius);
                 let dist2 = d.norm_squared();
                 if !st.formed() && dist2 >= (ri + rj) * (ri + rj) {
-                    *out = PairOut::default();
                     return;
                 }
                 let Some(c) = &constants[ki.material as usize * nmat + kj.material as usize] else {
-                    *out = PairOut::default();
                     return;
                 };
                 let dist = dist2.sqrt();
@@ -753,22 +783,20 @@ impl World {
                     dt,
                 };
                 if let Some(f) = contact_force(c, &inp, st) {
+                    *touch = true;
                     *out = PairOut {
                         force: f.force,
                         normal: n,
                         overlap,
                         roll: c.rolling_friction * f.elastic_normal_force.abs(),
                     };
-                } else {
-                    *out = PairOut::default(); // the contact broke this step
                 }
             });
 
-        let poses: Vec<Pose> = self.walls.iter().map(|w| w.motion.pose(self.time)).collect();
-        let placed: Vec<crate::wall::Placed> = self.walls.iter().zip(&poses).map(|(w, p)| w.shape.placed(p)).collect();
         let walls = &self.walls;
+        let wall_far = &self.wall_far;
         let wall_range = &self.wall_range;
-        let (pairs_out, nl) = (&self.pair_out, &self.neighbors);
+        let (pairs_out, touching, nl) = (&self.pair_out, &self.pair_touch, &self.neighbors);
         // Gather per body, sphere by sphere: pair contributions in pair order, then walls in wall
         // order. Wall contacts are kept per body, so each body's gather owns its state.
         let g = self.gravity;
@@ -808,6 +836,9 @@ impl World {
                         let offset = spheres.position[s] - pos;
                         let rad = spheres.radius[s];
                         for &(k, first) in &nl.entries[nl.start[s] as usize..nl.start[s + 1] as usize] {
+                            if !touching[k as usize] {
+                                continue;
+                            }
                             let o = &pairs_out[k as usize];
                             // A sign rather than a branch: which end of a pair a sphere is follows
                             // no pattern, so a branch would be mispredicted about every other
@@ -830,7 +861,11 @@ impl World {
                         }
                         let x = spheres.position[s];
                         let mat = spheres.material[s] as usize;
+                        let far = wall_far.far(s);
                         for (w, wall) in walls.iter().enumerate() {
+                            if w < 64 && far & (1 << w) != 0 {
+                                continue; // cannot reach it before the marks are next made
+                            }
                             let Some(c) = &constants[mat * nmat + wall.material as usize] else { continue };
                             let mut mesh_hits = Vec::new();
                             let single;
@@ -977,7 +1012,8 @@ impl World {
         let pairs = &self.neighbors.pairs;
         if let Some(k) = (0..pairs.len()).into_par_iter().find_first(|&k| {
             let [i, j] = pairs[k];
-            self.pair_out[k].overlap > self.overlap_limit * s.radius[i as usize].min(s.radius[j as usize])
+            self.pair_touch[k]
+                && self.pair_out[k].overlap > self.overlap_limit * s.radius[i as usize].min(s.radius[j as usize])
         }) {
             let [i, j] = pairs[k];
             return Some((
@@ -1048,7 +1084,10 @@ impl World {
         let mut e = 0.0;
         for (k, p) in self.neighbors.pairs.iter().enumerate() {
             let (i, j) = (p[0] as usize, p[1] as usize);
-            let d = self.pair_out.get(k).map(|o| o.overlap).unwrap_or(0.0);
+            let d = match self.pair_touch.get(k) {
+                Some(true) => self.pair_out[k].overlap,
+                _ => 0.0,
+            };
             if d > 0.0
                 && let Some(c) = self.constants[s.material[i] as usize * nmat + s.material[j] as usize]
             {

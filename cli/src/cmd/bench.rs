@@ -46,6 +46,9 @@ struct Row {
     total_psteps: f64,
     bytes_per_particle: f64,
     contacts_end: usize,
+    /// Sphere pairs in the neighbour list at the end (touching or within the skin).
+    #[serde(default)]
+    pairs_end: usize,
     neighbor_builds: u64,
     outcome: String,
 }
@@ -112,6 +115,7 @@ fn measure(n: usize, threads: usize, args: &BenchArgs) -> Result<Row> {
             total_psteps: np * (s1 + s2) as f64 / (settle_s + lift_s),
             bytes_per_particle: (proc_memory("VmHWM:") - base).max(0.0) / np,
             contacts_end: w.contact_count(),
+            pairs_end: w.listed_pairs(),
             neighbor_builds: w.neighbor_builds(),
             outcome,
         })

@@ -140,15 +140,17 @@ pub fn contact_force(c: &PairConstants, inp: &ContactInput, state: &mut ContactS
         *state = ContactState::default();
         return None;
     }
+    // One division for the contact's 1/R*, shared by the overlap law and the force.
+    let inv_r = 1.0 / inp.r_star;
     let root_a = if c.adhesion > 0.0 {
-        jkr::root_contact_radius(delta, inp.r_star, c.adhesion, f64::from(state.root_contact_radius))
+        jkr::root_contact_radius_inv(delta, inv_r, c.adhesion, f64::from(state.root_contact_radius))
     } else {
         (inp.r_star * delta.max(0.0)).sqrt().sqrt()
     };
     state.root_contact_radius = root_a as f32;
     let a = root_a * root_a;
     let n = inp.normal;
-    let f_el = jkr::force_from_root(root_a, inp.r_star, c.e_star, c.jkr_attraction);
+    let f_el = jkr::force_from_root_inv(root_a, inv_r, c.e_star, c.jkr_attraction);
     let s_n = 2.0 * c.e_star * a;
     let s_t = 8.0 * c.g_star * a;
     let v_n = inp.relative_velocity.dot(&n);

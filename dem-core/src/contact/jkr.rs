@@ -32,17 +32,25 @@ pub fn adhesion_constant(e_star: f64, gamma: f64) -> f64 {
 /// √a, the square root of the contact radius, for overlap `delta` ≥ δ_c (the engine's hot path:
 /// it carries √a from step to step, so neither the warm start nor the force needs a square root).
 ///
-/// Solves s⁴/R − c·s − δ = 0 for s = √a, c = √(4πγ/E*), by Newton's method. The function is
-/// convex in s, so Newton started to the right of the root converges monotonically; `warm_root`
-/// (the previous step's √a) is used when it lies to the right, which it almost always does for a
-/// slowly changing overlap.
+/// Solves s⁴/R − c·s − δ = 0 for s = √a, c = √(4πγ/E*); see [`root_contact_radius_inv`].
 #[inline]
 pub fn root_contact_radius(delta: f64, r_star: f64, c: f64, warm_root: f64) -> f64 {
-    let inv_r = 1.0 / r_star;
+    root_contact_radius_inv(delta, 1.0 / r_star, c, warm_root)
+}
+
+/// √a for overlap `delta` ≥ δ_c, from `inv_r` = 1/R* (the contact law has it already),
+/// c = √(4πγ/E*) and the previous step's √a.
+///
+/// Solves s⁴/R − c·s − δ = 0 by Newton's method. The function is convex in s, so Newton started
+/// to the right of the root converges monotonically; the warm start is used when it lies to the
+/// right, which it almost always does for a slowly changing overlap. (Halley's cubic iteration
+/// was tried: fewer iterations, but each costs more, and the peer benchmark ran no faster.)
+#[inline]
+pub fn root_contact_radius_inv(delta: f64, inv_r: f64, c: f64, warm_root: f64) -> f64 {
     let f = |s: f64| s * s * s * s * inv_r - c * s - delta;
     let df = |s: f64| 4.0 * s * s * s * inv_r - c;
     // An upper bound of the root: s⁴/R = δ + cs ≤ 2·max(δ, cs).
-    let cold = || (2.0 * r_star * delta.max(0.0)).sqrt().sqrt().max((2.0 * c * r_star).cbrt());
+    let cold = || (2.0 * delta.max(0.0) / inv_r).sqrt().sqrt().max((2.0 * c / inv_r).cbrt());
     // The previous step's radius is an excellent start. Left of the root (the overlap grew), one
     // Newton step of a convex function lands to its right, from where the iterates converge
     // monotonically; only a start at or left of the turning point (f' ≤ 0) needs the cold bound.
@@ -50,9 +58,9 @@ pub fn root_contact_radius(delta: f64, r_star: f64, c: f64, warm_root: f64) -> f
     let mut s = if ws > 0.0 && df(ws) > 0.0 { ws } else { cold() };
     // To the right of the root Newton's iterates decrease monotonically to it, quadratically: the
     // error left by a step is about f''/(2f')·step² with f'' = 12s²/R. The loop ends when that is
-    // below 1e-12·s (2e-12 in a and in the force), which from the warm start is usually after the
-    // first step: one division per contact and step. Near the break-off point, where f' → 0, the
-    // estimate grows and more steps are taken.
+    // below 1e-12·s (2e-12 in a and in the force): on the peer benchmark after two steps for
+    // nearly three contacts in four, three for the rest. Near the break-off point, where f' → 0,
+    // the estimate grows and more steps are taken.
     for _ in 0..50 {
         let d = df(s);
         if d <= 0.0 {
@@ -76,8 +84,14 @@ pub fn force(a: f64, r_star: f64, e_star: f64, gamma: f64) -> f64 {
 /// The JKR normal force from √a, N: 4E*a³/(3R*) − k·a^{3/2} with `k` = 4√(πγE*) precomputed.
 #[inline]
 pub fn force_from_root(root_a: f64, r_star: f64, e_star: f64, k: f64) -> f64 {
+    force_from_root_inv(root_a, 1.0 / r_star, e_star, k)
+}
+
+/// [`force_from_root`] from `inv_r` = 1/R*.
+#[inline]
+pub fn force_from_root_inv(root_a: f64, inv_r: f64, e_star: f64, k: f64) -> f64 {
     let a32 = root_a * root_a * root_a;
-    a32 * (4.0 * e_star * a32 / (3.0 * r_star) - k)
+    a32 * (4.0 / 3.0 * e_star * inv_r * a32 - k)
 }
 
 /// Overlap below which a formed contact breaks, m (≤ 0; 0 without cohesion).

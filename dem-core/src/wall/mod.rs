@@ -1,10 +1,12 @@
 //! Walls: analytic planes, rectangular plates and open cylinders (and triangle meshes), each with
 //! a material and a kinematic schedule. Walls have infinite mass; the forces on them are recorded.
 
+pub mod far;
 pub mod motion;
 
 use crate::math::Vec3;
 use crate::mesh::{MeshFeature, TriMesh, sphere_contacts};
+pub use far::FarMarks;
 pub use motion::{Motion, Pose};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
