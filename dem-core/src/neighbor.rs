@@ -162,14 +162,32 @@ impl NeighborList {
     }
 }
 
-/// A uniform grid of cells at least as wide as the largest interaction distance.
+/// A uniform grid of cells at least as wide as the largest interaction distance: dense (an array
+/// over the bounding box) when that box holds a few cells per sphere, sparse (occupied cells
+/// only, sorted by key) when it does not. A clump that bounced off a plate and has fallen 90 m
+/// spans a box of millions of cells; coarsening the cells instead put the whole sample in a few
+/// of them, and the list build became a comparison of every pair (a slide run took four minutes
+/// instead of thirty seconds).
 struct Grid {
     origin: Vec3,
     cell: f64,
-    dims: [usize; 3],
-    /// Start of each cell's spheres in `items`, length cells + 1.
-    start: Vec<u32>,
-    items: Vec<u32>,
+    cells: Cells,
+}
+
+enum Cells {
+    /// Cell (x, y, z) is `(z·ny + y)·nx + x`; `start` has one entry per cell, plus one.
+    Dense { dims: [usize; 3], start: Vec<u32>, items: Vec<u32> },
+    /// The occupied cells' keys, sorted, with the start of each one's spheres in `items`.
+    Sparse { keys: Vec<u64>, start: Vec<u32>, items: Vec<u32> },
+}
+
+/// Cell coordinates are offset by this and packed in 21 bits each (coordinates beyond ±2²⁰ cells
+/// are clamped: a clamped cell only gathers more candidates, every one of which is still checked).
+const KEY_OFFSET: i64 = 1 << 20;
+
+fn key(c: [i64; 3]) -> u64 {
+    let k = |v: i64| (v + KEY_OFFSET).clamp(0, 2 * KEY_OFFSET - 1) as u64;
+    (k(c[2]) << 42) | (k(c[1]) << 21) | k(c[0])
 }
 
 impl Grid {
@@ -180,64 +198,109 @@ impl Grid {
             lo = lo.inf(p);
             hi = hi.sup(p);
         }
-        let mut cell = 2.0 * r_max + skin;
-        // Keep the number of cells within a few per sphere, so sparse or spread-out systems (a
-        // particle thrown far away) do not allocate huge grids.
+        let cell = 2.0 * r_max + skin;
         let span = hi - lo;
         let limit = (8 * positions.len()).max(64) as f64;
-        while ((span.x / cell).floor() + 1.0) * ((span.y / cell).floor() + 1.0) * ((span.z / cell).floor() + 1.0)
-            > limit
-        {
-            cell *= 1.5;
-        }
-        let dims = [0, 1, 2].map(|k| (span[k] / cell).floor() as usize + 1);
-        let ncell = dims[0] * dims[1] * dims[2];
-        let index = |p: &Vec3| -> usize {
-            let c = [0, 1, 2].map(|k| (((p[k] - lo[k]) / cell) as usize).min(dims[k] - 1));
-            (c[2] * dims[1] + c[1]) * dims[0] + c[0]
+        let fits = ((span.x / cell).floor() + 1.0) * ((span.y / cell).floor() + 1.0) * ((span.z / cell).floor() + 1.0)
+            <= limit;
+        let coords = |p: &Vec3| -> [i64; 3] { [0, 1, 2].map(|k| ((p[k] - lo[k]) / cell).floor() as i64) };
+        let cells = if fits {
+            let dims = [0, 1, 2].map(|k| (span[k] / cell).floor() as usize + 1);
+            let ncell = dims[0] * dims[1] * dims[2];
+            let index = |p: &Vec3| -> usize {
+                let c = coords(p).map(|v| v.max(0) as usize);
+                let c = [0, 1, 2].map(|k| c[k].min(dims[k] - 1));
+                (c[2] * dims[1] + c[1]) * dims[0] + c[0]
+            };
+            let (start, items) = bucket(positions.iter().map(index).collect(), ncell);
+            Cells::Dense { dims, start, items }
+        } else {
+            let mut keyed: Vec<(u64, u32)> =
+                positions.iter().enumerate().map(|(i, p)| (key(coords(p)), i as u32)).collect();
+            keyed.sort_unstable();
+            let (mut keys, mut start, mut items) = (Vec::new(), Vec::new(), Vec::with_capacity(keyed.len()));
+            for (k, i) in keyed {
+                if keys.last() != Some(&k) {
+                    keys.push(k);
+                    start.push(items.len() as u32);
+                }
+                items.push(i);
+            }
+            start.push(items.len() as u32);
+            Cells::Sparse { keys, start, items }
         };
-        let mut start = vec![0u32; ncell + 1];
-        let cells: Vec<usize> = positions.iter().map(index).collect();
-        for &c in &cells {
-            start[c + 1] += 1;
-        }
-        for c in 0..ncell {
-            start[c + 1] += start[c];
-        }
-        let mut fill = start.clone();
-        let mut items = vec![0u32; positions.len()];
-        for (i, &c) in cells.iter().enumerate() {
-            items[fill[c] as usize] = i as u32;
-            fill[c] += 1;
-        }
-        Grid { origin: lo, cell, dims, start, items }
+        Grid { origin: lo, cell, cells }
     }
 
     fn for_each_near(&self, p: &Vec3, mut f: impl FnMut(usize)) {
-        let c = [0, 1, 2].map(|k| (((p[k] - self.origin[k]) / self.cell) as isize).clamp(0, self.dims[k] as isize - 1));
-        for dz in -1..=1isize {
-            let z = c[2] + dz;
-            if z < 0 || z >= self.dims[2] as isize {
-                continue;
-            }
-            for dy in -1..=1isize {
-                let y = c[1] + dy;
-                if y < 0 || y >= self.dims[1] as isize {
-                    continue;
-                }
-                for dx in -1..=1isize {
-                    let x = c[0] + dx;
-                    if x < 0 || x >= self.dims[0] as isize {
+        let c = [0, 1, 2].map(|k| ((p[k] - self.origin[k]) / self.cell).floor() as i64);
+        match &self.cells {
+            Cells::Dense { dims, start, items } => {
+                for dz in -1..=1 {
+                    let z = c[2] + dz;
+                    if z < 0 || z >= dims[2] as i64 {
                         continue;
                     }
-                    let cell = ((z as usize * self.dims[1]) + y as usize) * self.dims[0] + x as usize;
-                    for &j in &self.items[self.start[cell] as usize..self.start[cell + 1] as usize] {
-                        f(j as usize);
+                    for dy in -1..=1 {
+                        let y = c[1] + dy;
+                        if y < 0 || y >= dims[1] as i64 {
+                            continue;
+                        }
+                        for dx in -1..=1 {
+                            let x = c[0] + dx;
+                            if x < 0 || x >= dims[0] as i64 {
+                                continue;
+                            }
+                            let cell = ((z as usize * dims[1]) + y as usize) * dims[0] + x as usize;
+                            for &j in &items[start[cell] as usize..start[cell + 1] as usize] {
+                                f(j as usize);
+                            }
+                        }
+                    }
+                }
+            }
+            Cells::Sparse { keys, start, items } => {
+                let mut seen: [u64; 27] = [u64::MAX; 27];
+                let mut n = 0;
+                for dz in -1..=1 {
+                    for dy in -1..=1 {
+                        for dx in -1..=1 {
+                            let k = key([c[0] + dx, c[1] + dy, c[2] + dz]);
+                            // Clamped coordinates can map two neighbours to one key: visit it once.
+                            if seen[..n].contains(&k) {
+                                continue;
+                            }
+                            seen[n] = k;
+                            n += 1;
+                            if let Ok(at) = keys.binary_search(&k) {
+                                for &j in &items[start[at] as usize..start[at + 1] as usize] {
+                                    f(j as usize);
+                                }
+                            }
+                        }
                     }
                 }
             }
         }
     }
+}
+
+/// Counting sort of items by cell: the start of each cell's items, and the items.
+fn bucket(cells: Vec<usize>, ncell: usize) -> (Vec<u32>, Vec<u32>) {
+    let mut start = vec![0u32; ncell + 1];
+    for &c in &cells {
+        start[c + 1] += 1;
+    }
+    for c in 0..ncell {
+        start[c + 1] += start[c];
+    }
+    let mut fill = start.clone();
+    let mut items = vec![0u32; cells.len()];
+    for (i, &c) in cells.iter().enumerate() {
+        items[fill[c] as usize] = i as u32;
+        fill[c] += 1;
+    }
+    (start, items)
 }
 
 #[cfg(test)]
@@ -274,6 +337,34 @@ mod tests {
         // CSR lists every pair twice, once per sphere.
         assert_eq!(list.entries.len(), 2 * brute.len());
         assert_eq!(list.start[pos.len()] as usize, 2 * brute.len());
+    }
+
+    #[test]
+    fn a_particle_far_away_leaves_the_list_exact_and_small() {
+        // One sphere 90 m below a compact sample (a clump that fell off a plate): the grid goes
+        // sparse, and the list is still exactly the brute-force one.
+        let mut pos = lattice(8, 2.0e-3, 9);
+        let radius = vec![0.9e-3; pos.len() + 2];
+        pos.push(Vec3::new(0.86, 0.0, -93.0));
+        pos.push(Vec3::new(0.86, 0.0, -93.0019)); // and its partner, touching
+        let body: Vec<u32> = (0..pos.len() as u32).collect();
+        let mut list = NeighborList::new(0.2e-3);
+        list.rebuild(&pos, &radius, &body);
+        let mut brute = Vec::new();
+        for i in 0..pos.len() {
+            for j in i + 1..pos.len() {
+                if (pos[i] - pos[j]).norm() < radius[i] + radius[j] + 0.2e-3 {
+                    brute.push([i as u32, j as u32]);
+                }
+            }
+        }
+        assert_eq!(list.pairs, brute);
+        let grid = Grid::new(&pos, &radius, 0.2e-3);
+        assert!(matches!(grid.cells, Cells::Sparse { .. }), "a 93 m span must not allocate a dense grid");
+        // A sphere in the bulk sees only its neighbourhood, not the whole sample.
+        let mut near = 0;
+        grid.for_each_near(&pos[200], |_| near += 1);
+        assert!(near < 60, "{near} candidates");
     }
 
     #[test]
