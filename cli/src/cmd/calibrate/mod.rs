@@ -141,8 +141,21 @@ async fn runs(api: &Api, id: Uuid) -> Result<Vec<RunView>> {
     Ok(serde_json::from_value(api.send(Method::GET, &format!("campaigns/{id}/runs"), None).await?)?)
 }
 
-/// Runs one stage to its verified optimum.
-async fn stage(api: &Api, cal: &Calibration, i: usize, previous: Option<Uuid>) -> Result<StageReport> {
+/// A stage run to its optimum, its verification submitted but not yet followed: the workers run
+/// the verification beside the next stage's campaign (which needs the optimum, not the
+/// verification), so no worker idles while the last verification runs finish.
+struct Started {
+    index: usize,
+    campaign: Uuid,
+    fit: Option<rsm::Analysis>,
+    analysis_error: Option<String>,
+    optimum: rsm::optimize::Optimum,
+    chosen: usize,
+    verification: Uuid,
+}
+
+/// Runs one stage's campaign, fit and optimum, and submits its verification.
+async fn stage(api: &Api, cal: &Calibration, i: usize, previous: Option<Uuid>) -> Result<Started> {
     let st = &cal.stages[i];
     let mut fixed = cal.fixed.clone();
     fixed.extend(st.fixed.clone());
@@ -184,9 +197,27 @@ async fn stage(api: &Api, cal: &Calibration, i: usize, previous: Option<Uuid>) -
         verification = rows(api.send(Method::GET, &format!("campaigns/{}/verification", c.id), None).await?)?;
     }
     let v = verification.iter().find(|r| r.rank == chosen).context("the verification campaign")?.campaign;
-    println!("\nverifying solution {chosen} with {} seeds (campaign {v})", st.verify_seeds);
+    println!("\nverification of solution {chosen} with {} seeds submitted (campaign {v})", st.verify_seeds);
+    Ok(Started {
+        index: i,
+        campaign: c.id,
+        fit,
+        analysis_error: analysis["error"].as_str().map(str::to_string),
+        optimum: opt,
+        chosen,
+        verification: v,
+    })
+}
+
+/// Follows a started stage's verification to its end and gathers the stage's report.
+async fn finish_stage(api: &Api, cal: &Calibration, s: Started) -> Result<StageReport> {
+    let (i, chosen, v) = (s.index, s.chosen, s.verification);
+    let st = &cal.stages[i];
+    println!("\n== Stage {} verification: solution {chosen}, {} seeds ==", i + 1, st.verify_seeds);
     follow(api, v, &format!("stage {} verification", i + 1)).await?;
-    let verification = rows(api.send(Method::GET, &format!("campaigns/{}/verification", c.id), None).await?)?;
+    let rows =
+        |v: Value| -> Result<Vec<crate::cmd::calibrate::report::VerificationRow>> { Ok(serde_json::from_value(v)?) };
+    let verification = rows(api.send(Method::GET, &format!("campaigns/{}/verification", s.campaign), None).await?)?;
     let row = verification.into_iter().find(|r| r.rank == chosen).context("the verification row")?;
     print!("{}", report::render_verification(&st.name, &row));
     let verification_runs = runs(api, v).await?;
@@ -205,11 +236,11 @@ async fn stage(api: &Api, cal: &Calibration, i: usize, previous: Option<Uuid>) -
         name: st.name.clone(),
         trial: st.trial.clone(),
         target: st.target,
-        campaign: api.get_json(&format!("campaigns/{}", c.id)).await?,
-        runs: runs(api, c.id).await?,
-        analysis: fit,
-        analysis_error: analysis["error"].as_str().map(str::to_string),
-        optimum: opt,
+        campaign: api.get_json(&format!("campaigns/{}", s.campaign)).await?,
+        runs: runs(api, s.campaign).await?,
+        analysis: s.fit,
+        analysis_error: s.analysis_error,
+        optimum: s.optimum,
         chosen_rank: chosen,
         verification: row,
         verification_runs,
@@ -217,8 +248,9 @@ async fn stage(api: &Api, cal: &Calibration, i: usize, previous: Option<Uuid>) -
     })
 }
 
-/// The field check at the last stage's calibrated set.
-async fn field(api: &Api, cal: &Calibration, last: Uuid) -> Result<Option<FieldReport>> {
+/// Submits the field check at the last stage's calibrated set (it needs the optimum only, so it
+/// runs beside the last verification).
+async fn submit_field(api: &Api, cal: &Calibration, last: Uuid) -> Result<Option<CampaignView>> {
     let Some(f) = &cal.field else { return Ok(None) };
     let spec = CampaignSpec {
         name: cal.field_campaign(),
@@ -232,8 +264,15 @@ async fn field(api: &Api, cal: &Calibration, last: Uuid) -> Result<Option<FieldR
         seed: cal.seed + 50_000,
         targets: vec![],
     };
-    println!("\n== Field check: rotary soil throwing at the calibrated set ==");
     let c = find_or_submit(api, &spec).await?;
+    println!("\nfield check at the calibrated set submitted (campaign {})", c.id);
+    Ok(Some(c))
+}
+
+/// Follows the field check to its end and gathers its report.
+async fn field(api: &Api, c: Option<CampaignView>) -> Result<Option<FieldReport>> {
+    let Some(c) = c else { return Ok(None) };
+    println!("\n== Field check: rotary soil throwing at the calibrated set ==");
     follow(api, c.id, "field").await?;
     let runs = runs(api, c.id).await?;
     let mut reports = Vec::new();
@@ -283,14 +322,19 @@ pub fn run(args: CalibrateArgs) -> Result<()> {
             }
         };
         let result = async {
-            let mut stages = Vec::new();
+            let mut pending = Vec::new();
             let mut previous = None;
             for i in 0..cal.stages.len() {
                 let s = stage(&api, &cal, i, previous).await?;
-                previous = Some(s.campaign.id);
-                stages.push(s);
+                previous = Some(s.campaign);
+                pending.push(s);
             }
-            let field = field(&api, &cal, previous.expect("a stage")).await?;
+            let field_campaign = submit_field(&api, &cal, previous.expect("a stage")).await?;
+            let mut stages = Vec::new();
+            for s in pending {
+                stages.push(finish_stage(&api, &cal, s).await?);
+            }
+            let field = field(&api, field_campaign).await?;
             let report = Report::new(&cal, stages, field, started.elapsed().as_secs_f64());
             let dir = args.report.clone().unwrap_or_else(|| args.data_dir.join("report"));
             report.write(&dir)?;
