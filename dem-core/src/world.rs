@@ -863,7 +863,7 @@ impl World {
                         let mat = spheres.material[s] as usize;
                         let far = wall_far.far(s);
                         for (w, wall) in walls.iter().enumerate() {
-                            if w < 64 && far & (1 << w) != 0 {
+                            if FarMarks::skips(far, w) {
                                 continue; // cannot reach it before the marks are next made
                             }
                             let Some(c) = &constants[mat * nmat + wall.material as usize] else { continue };

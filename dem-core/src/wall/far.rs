@@ -61,6 +61,12 @@ impl FarMarks {
         self.bits.get(s).map_or(0, |b| b & self.valid)
     }
 
+    /// Whether mask `far` (from [`FarMarks::far`]) says wall `w` need not be tested.
+    #[inline]
+    pub fn skips(far: u64, w: usize) -> bool {
+        w < MARKED_WALLS && far & (1 << w) != 0
+    }
+
     /// Brings the marks up to date for this step. `rebuilt`: the neighbour list was just built
     /// (its reference positions are `reference`, and spheres stay within `skin / 2` of them until
     /// the next build). `ranges`: each wall's detection range (JKR break-off gap), m.
