@@ -8,6 +8,7 @@
 pub mod bench;
 pub mod clump;
 pub mod contact;
+pub mod domain;
 pub mod error;
 pub mod factory;
 pub mod material;

@@ -28,6 +28,9 @@ pub struct Bodies {
     pub bounding_radius: Vec<f64>,
     /// A label that outputs keep (layer, colour), for example the field trial's soil layers.
     pub tag: Vec<u32>,
+    /// The body's number, given in creation order (0, 1, 2, …) and kept when other bodies are
+    /// deleted or the bodies are sorted: outputs and trials follow a body by it, not by index.
+    pub id: Vec<u64>,
     /// Force on the body this step, N.
     pub force: Vec<Vec3>,
     /// Torque about the centre of mass this step, excluding rolling friction, N·m.

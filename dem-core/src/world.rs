@@ -7,6 +7,7 @@
 //! give bit-identical states.
 
 use crate::contact::{ContactInput, ContactState, PairConstants, contact_force, rolling};
+use crate::domain::Domain;
 use crate::error::{DemError, Result};
 use crate::material::MaterialTable;
 use crate::math::{Quat, Vec3, unit};
@@ -144,6 +145,13 @@ pub struct World {
     alarm: AtomicBool,
     /// Overlap, as a fraction of the smaller radius, beyond which a run is declared diverged.
     overlap_limit: f64,
+    /// Bodies outside it are deleted at neighbour-list builds; none by default (a world without
+    /// walls around it, a test of one impact, needs none).
+    domain: Option<Domain>,
+    /// Bodies deleted for leaving the domain so far.
+    lost: u64,
+    /// The id the next body gets.
+    next_id: u64,
 }
 
 /// Half a kick of one body: velocity and angular momentum by `h` times its force and torque, with
@@ -220,6 +228,9 @@ impl Clone for World {
             prepared: self.prepared,
             alarm: AtomicBool::new(self.alarm.load(Ordering::Relaxed)),
             overlap_limit: self.overlap_limit,
+            domain: self.domain,
+            lost: self.lost,
+            next_id: self.next_id,
         }
     }
 }
@@ -251,6 +262,9 @@ impl World {
             prepared: false,
             alarm: AtomicBool::new(false),
             overlap_limit: DEFAULT_OVERLAP_LIMIT,
+            domain: None,
+            lost: 0,
+            next_id: 0,
         }
     }
 
@@ -328,6 +342,8 @@ impl World {
         b.inertia.push(inertia);
         b.bounding_radius.push(spheres.iter().map(|(o, r)| o.norm() + r).fold(0.0, f64::max));
         b.tag.push(tag);
+        b.id.push(self.next_id);
+        self.next_id += 1;
         b.force.push(self.gravity * mass);
         b.torque.push(Vec3::zeros());
         b.rolling_torque.push(0.0);
@@ -416,6 +432,7 @@ impl World {
         permute(&mut b.inertia, &order);
         permute(&mut b.bounding_radius, &order);
         permute(&mut b.tag, &order);
+        permute(&mut b.id, &order);
         permute(&mut b.force, &order);
         permute(&mut b.torque, &order);
         permute(&mut b.rolling_torque, &order);
@@ -481,6 +498,7 @@ impl World {
         retain(&mut b.inertia, keep);
         retain(&mut b.bounding_radius, keep);
         retain(&mut b.tag, keep);
+        retain(&mut b.id, keep);
         retain(&mut b.force, keep);
         retain(&mut b.torque, keep);
         retain(&mut b.rolling_torque, keep);
@@ -523,6 +541,46 @@ impl World {
         let b = &mut self.bodies;
         b.angular_velocity[body] = w;
         b.angular_momentum[body] = Bodies::momentum_from_omega(&b.orientation[body], &b.inertia[body], &w);
+    }
+
+    /// Sets the domain (`None`: unbounded, the default). Bodies whose centre of mass lies
+    /// outside it are deleted at the next neighbour-list build (see [`crate::domain`]); the
+    /// others keep their state and contacts, as with [`World::remove_bodies`], and their ids.
+    pub fn set_domain(&mut self, domain: Option<Domain>) {
+        self.domain = domain;
+        self.neighbors.invalidate();
+    }
+
+    /// The domain, if one is set.
+    pub fn domain(&self) -> Option<&Domain> {
+        self.domain.as_ref()
+    }
+
+    /// How many bodies have been deleted for leaving the domain.
+    pub fn lost_bodies(&self) -> u64 {
+        self.lost
+    }
+
+    /// The index of the body with this id, if it still exists.
+    pub fn body_index(&self, id: u64) -> Option<usize> {
+        let ids = &self.bodies.id;
+        // Ids ascend unless the bodies were sorted spatially.
+        ids.binary_search(&id).ok().or_else(|| ids.iter().position(|&x| x == id))
+    }
+
+    /// Deletes the bodies outside the domain; true when there were any.
+    fn delete_lost(&mut self) -> bool {
+        let Some(domain) = self.domain else {
+            return false;
+        };
+        let out: Vec<bool> = self.bodies.position.iter().map(|p| !domain.contains(p)).collect();
+        let count = out.iter().filter(|&&o| o).count();
+        if count == 0 {
+            return false;
+        }
+        self.remove_bodies(&out).expect("one flag per body");
+        self.lost += count as u64;
+        true
     }
 
     /// Sets a body's velocity, m/s.
@@ -722,6 +780,9 @@ impl World {
     fn compute_forces(&mut self, kick: Option<f64>) {
         let rebuilt = self.update_sphere_positions();
         if rebuilt {
+            if self.delete_lost() {
+                self.update_sphere_positions();
+            }
             self.neighbors.rebuild(&self.spheres.position, &self.spheres.radius, &self.spheres.body);
         }
         let poses: Vec<Pose> = self.walls.iter().map(|w| w.motion.pose(self.time)).collect();

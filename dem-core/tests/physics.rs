@@ -1,6 +1,7 @@
 //! Physics checks against analytic solutions (Chung & Ooi 2011 style single-contact benchmarks),
 //! conservation laws and determinism.
 
+use dem_core::domain::Domain;
 use dem_core::material::{Material, MaterialTable, PairParams, equivalent_youngs, paper_soil, q235_steel};
 use dem_core::math::Vec3;
 use dem_core::wall::{Motion, Wall, WallShape};
@@ -571,6 +572,57 @@ fn removing_bodies_keeps_the_others_and_their_contact_springs_exactly() {
     // A reset tangential spring changes the trajectories at the first step after the removal.
     assert!(same_bits(&with.bodies.position, &plain.bodies.position), "the removal disturbed the others");
     assert!(with.remove_bodies(&[true]).is_err(), "one flag per body");
+}
+
+/// The colliding gas from time zero, with a sphere first (shifting every index) that flies away
+/// from it along +x at two millimetres a step, which needs a neighbour-list build every step
+/// while it exists; with `domain`, a box around the gas that the flyer leaves within 15 steps.
+fn gas_with_a_flyer(domain: bool) -> World {
+    let mut w = World::new(table(0.5, 0.6, 0.02, 0.3), Vec3::zeros());
+    let flyer = w.add_sphere(Vec3::new(0.02, 8e-3, 8e-3), Vec3::zeros(), R, 0, 0).unwrap();
+    let g = gas(7, 0.5, 0.6, false);
+    for i in 0..g.bodies.len() {
+        w.add_sphere(g.bodies.position[i], g.bodies.velocity[i], g.spheres.radius[i], 0, 0).unwrap();
+    }
+    w.validate().unwrap();
+    let v = 2e-3 / w.time_step();
+    w.set_velocity(flyer, Vec3::new(v, 0.0, 0.0));
+    if domain {
+        w.set_domain(Some(Domain::new(Vec3::repeat(-0.01), Vec3::repeat(0.05)).unwrap()));
+    }
+    w
+}
+
+#[test]
+fn a_body_leaving_the_domain_is_deleted_without_disturbing_the_others_or_forcing_list_builds() {
+    let mut plain = World::new(table(0.5, 0.6, 0.02, 0.3), Vec3::zeros());
+    let g = gas(7, 0.5, 0.6, false);
+    for i in 0..g.bodies.len() {
+        plain.add_sphere(g.bodies.position[i], g.bodies.velocity[i], g.spheres.radius[i], 0, 0).unwrap();
+    }
+    let mut bounded = gas_with_a_flyer(true);
+    let mut unbounded = gas_with_a_flyer(false);
+    let n = plain.bodies.len();
+    for w in [&mut plain, &mut bounded, &mut unbounded] {
+        w.run_until(8e-3, |_| false);
+    }
+    assert!(plain.contact_count() > 20, "only {} contacts: the comparison would prove little", plain.contact_count());
+    assert_eq!(bounded.lost_bodies(), 1);
+    assert_eq!(bounded.bodies.len(), n);
+    assert_eq!(bounded.bodies.id, (1..=n as u64).collect::<Vec<_>>(), "the others keep their ids");
+    assert_eq!(bounded.body_index(0), None);
+    assert_eq!(bounded.body_index(5), Some(4));
+    assert!(same_bits(&bounded.bodies.position, &plain.bodies.position), "the deletion disturbed the others");
+    assert_eq!(unbounded.lost_bodies(), 0);
+    assert_eq!(unbounded.bodies.len(), n + 1);
+    let steps = unbounded.step;
+    assert!(unbounded.neighbor_builds() > steps / 2, "without a domain the flyer forces a build every step");
+    assert!(
+        bounded.neighbor_builds() <= plain.neighbor_builds() + 20,
+        "{} builds with the flyer deleted against {} without it ({steps} steps)",
+        bounded.neighbor_builds(),
+        plain.neighbor_builds()
+    );
 }
 
 #[test]

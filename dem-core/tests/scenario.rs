@@ -209,3 +209,76 @@ fn a_diverged_run_reports_its_step_and_writes_no_broken_rows() {
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(json["outcome"]["outcome"], "diverged");
 }
+
+#[test]
+fn a_particle_leaving_the_domain_is_deleted_counted_and_its_probe_goes_blank() {
+    // Two spheres in free fall, one already moving down fast; the domain's floor is 5 cm down.
+    let text = r#"
+[simulation]
+duration = 0.1
+
+[[materials]]
+name = "soil"
+density = 1061.4
+shear_modulus = 2.73e6
+poisson = 0.25
+
+[[pairs]]
+materials = ["soil", "soil"]
+restitution = 0.5
+static_friction = 0.5
+
+[[particles]]
+position = [0, 0, 0]
+velocity = [0, 0, -2]
+material = "soil"
+
+[[particles]]
+position = [0.01, 0, 0]
+material = "soil"
+
+[domain]
+min = [-0.1, -0.1, -0.05]
+max = [0.1, 0.1, 0.1]
+
+[output]
+vtk = true
+series_interval = 0.005
+vtk_interval = 0.05
+probes = [{ name = "fast", body = 0 }, { name = "slow", body = 1 }]
+"#;
+    let s = Scenario::from_toml_str(text).unwrap();
+    let out = temp_dir("domain");
+    let summary = run(&s, &out);
+    assert_eq!(summary.outcome, RunOutcome::Finished { steps: summary.steps });
+    assert_eq!((summary.particles, summary.lost_particles), (1, 1));
+    // The fast sphere leaves at t ≈ 0.024 s (z = −2t − g t²/2 = −0.05 m); the slow one falls
+    // 4.9 cm in the 0.1 s and stays.
+    let csv = std::fs::read_to_string(out.join("series.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (fast, slow, time) = (col("fast.z"), col("slow.z"), col("time"));
+    let mut blank_from = None;
+    for line in lines {
+        let cells: Vec<&str> = line.split(',').collect();
+        let t: f64 = cells[time].parse().unwrap();
+        let z: f64 = cells[slow].parse().unwrap();
+        assert!((z - (-0.5 * 9.81 * t * t)).abs() < 1e-6, "the slow sphere falls freely: z = {z} at t = {t}");
+        match cells[fast] {
+            "" => blank_from = blank_from.or(Some(t)),
+            v => {
+                assert!(blank_from.is_none(), "a deleted body came back at t = {t}");
+                let z: f64 = v.parse().unwrap();
+                assert!(z >= -0.05 - 1e-3, "the fast sphere was kept at z = {z}");
+            }
+        }
+    }
+    let t = blank_from.expect("the fast sphere's probe goes blank once it is deleted");
+    assert!((0.024..0.03).contains(&t), "deleted at t = {t}");
+    // The last snapshot has one sphere, and it keeps its id.
+    let vtk = std::fs::read_to_string(out.join("particles_000002.vtk")).unwrap();
+    let ids = vtk.split("SCALARS id int 1\nLOOKUP_TABLE default\n").nth(1).unwrap();
+    assert_eq!(ids.lines().next(), Some("1"), "{vtk}");
+    assert!(vtk.contains("POINTS 1 double"), "{vtk}");
+}

@@ -27,8 +27,11 @@ pub struct Progress {
 /// Size and cost of one DEM run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunStats {
-    /// Bodies (clumps).
+    /// Bodies (clumps) at the end.
     pub particles: usize,
+    /// Bodies deleted for leaving the trial's domain (clumps that fell off the slide plate).
+    #[serde(default)]
+    pub lost_particles: u64,
     /// Spheres.
     pub spheres: usize,
     /// Steps taken.

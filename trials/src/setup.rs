@@ -85,6 +85,7 @@ pub fn run(
         particles: Vec::new(),
         factories: Vec::new(),
         walls: Vec::new(),
+        domain: None,
         output: OutputSpec {
             vtk: vtk_interval.is_some(),
             vtk_interval,
@@ -114,6 +115,7 @@ pub fn run(
     let summary = run_scenario(world, &scenario, out_dir, callback)?;
     Ok(RunStats {
         particles: summary.particles,
+        lost_particles: summary.lost_particles,
         spheres: summary.spheres,
         steps: summary.steps,
         simulated_time_s: summary.simulated_time,

@@ -94,6 +94,9 @@ pub fn run(args: RunArgs) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
         println!("particles   {} ({} spheres), {} walls", summary.particles, summary.spheres, summary.walls);
+        if summary.lost_particles > 0 {
+            println!("lost        {} left the domain and were deleted", summary.lost_particles);
+        }
         println!("steps       {} (dt {:.4e} s)", summary.steps, summary.time_step);
         println!("simulated   {:.6} s", summary.simulated_time);
         println!("wall time   {:.2} s", summary.wall_time_s);

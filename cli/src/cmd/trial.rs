@@ -64,6 +64,9 @@ fn print_summary(r: &TrialReport) {
         run.time_step_s,
         run.wall_time_s
     );
+    if run.lost_particles > 0 {
+        println!("{} particles left the domain and were deleted", run.lost_particles);
+    }
     match &r.measurement {
         Some(Measurement::Repose(m)) => {
             let flanks: Vec<String> = m.flanks.iter().map(|f| format!("{:.1}", f.angle_deg)).collect();

@@ -68,8 +68,11 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
 /// How a run went.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunSummary {
-    /// Bodies (single spheres and clumps).
+    /// Bodies (single spheres and clumps) at the end.
     pub particles: usize,
+    /// Bodies deleted for leaving the scenario's `domain` during the run.
+    #[serde(default)]
+    pub lost_particles: u64,
     /// Spheres making up the bodies.
     pub spheres: usize,
     /// Walls.
@@ -234,6 +237,7 @@ pub fn run_scenario(
     let half = 0.5 * dt;
     let t0 = world.time;
     let start_step = world.step;
+    let lost_before = world.lost_bodies();
     let mut rows = Schedule { t0, every: out.series_interval.unwrap_or(duration / 100.0), next: 0 };
     let mut frames = out.vtk.then(|| Schedule { t0, every: out.vtk_interval.unwrap_or(duration / 20.0), next: 0 });
     let clock = Instant::now();
@@ -289,6 +293,7 @@ pub fn run_scenario(
     files.push("summary.json".into());
     let summary = RunSummary {
         particles: world.bodies.len(),
+        lost_particles: world.lost_bodies() - lost_before,
         spheres: world.spheres.len(),
         walls: world.walls.len(),
         steps: world.step - start_step,

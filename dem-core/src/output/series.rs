@@ -22,14 +22,14 @@ pub enum Probe {
     Particle {
         /// Column prefix.
         name: String,
-        /// Body index.
+        /// Body id (its number in creation order, [`crate::particle::Bodies::id`]).
         body: usize,
     },
     /// Summed overlap and force between two bodies.
     Contact {
         /// Column prefix.
         name: String,
-        /// The two bodies; forces are those on the first.
+        /// The two bodies' ids; forces are those on the first.
         bodies: [usize; 2],
     },
 }
@@ -122,13 +122,23 @@ impl<W: Write> SeriesWriter<W> {
         };
         for p in probes {
             match p {
-                Probe::Particle { body, .. } => {
-                    push3(&mut row, &b.position[*body]);
-                    push3(&mut row, &b.velocity[*body]);
-                    push3(&mut row, &b.angular_velocity[*body]);
-                }
+                Probe::Particle { body, .. } => match world.body_index(*body as u64) {
+                    Some(i) => {
+                        push3(&mut row, &b.position[i]);
+                        push3(&mut row, &b.velocity[i]);
+                        push3(&mut row, &b.angular_velocity[i]);
+                    }
+                    // Deleted for leaving the domain: empty cells, not numbers it does not have.
+                    None => row.extend(std::iter::repeat_n(String::new(), 9)),
+                },
                 Probe::Contact { bodies: [a, c], .. } => {
                     let (mut overlap, mut force, mut n) = (0.0, Vec3::zeros(), 0usize);
+                    // A deleted body touches nothing.
+                    let (a, c) = match (world.body_index(*a as u64), world.body_index(*c as u64)) {
+                        (Some(a), Some(c)) => (a, c),
+                        _ => (usize::MAX, usize::MAX),
+                    };
+                    let (a, c) = (&a, &c);
                     for k in &contacts {
                         if k.bodies == [*a, *c] {
                             force += k.force;

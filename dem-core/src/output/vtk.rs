@@ -1,7 +1,7 @@
 //! Legacy VTK (ASCII, version 3.0) POLYDATA snapshots, which ParaView and VisIt read directly.
 //!
-//! - Particles: one point (and one vertex cell) per sphere, with point data `id` (body),
-//!   `sphere`, `radius` (m), `velocity` of the sphere centre (body v + ω × offset, m/s),
+//! - Particles: one point (and one vertex cell) per sphere, with point data `id` (the body's id, kept
+//!   when others are deleted), `sphere`, `radius` (m), `velocity` of the sphere centre (body v + ω × offset, m/s),
 //!   `angular_velocity` (rad/s), `tag` and `material` (index in the scenario's materials).
 //! - Walls: every wall as triangles at its pose at the snapshot's time, with cell data `wall`
 //!   (index in the scenario's walls) and point data `velocity` (of the wall surface, m/s). A plane
@@ -79,7 +79,7 @@ pub fn write_particles(world: &World, w: &mut impl Write) -> io::Result<()> {
     }
     let body = |i: usize| s.body[i] as usize;
     writeln!(w, "POINT_DATA {n}")?;
-    scalars(w, "id", "int", s.body.iter())?;
+    scalars(w, "id", "int", s.body.iter().map(|&k| b.id[k as usize]))?;
     scalars(w, "sphere", "int", 0..n)?;
     scalars(w, "radius", "double", s.radius.iter().map(|r| fmt_f64(*r)))?;
     vectors(

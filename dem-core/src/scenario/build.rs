@@ -197,6 +197,19 @@ impl Scenario {
             self.run_factory(&mut world, &names, i, fs)?;
         }
 
+        if let Some(d) = &self.domain {
+            let domain =
+                crate::domain::Domain::new(vec3("domain.min", &d.min)?, vec3("domain.max", &d.max)?).map_err(|e| {
+                    match e {
+                        crate::DemError::Invalid { reason, .. } => invalid("domain", reason),
+                        other => invalid("domain", other.to_string()),
+                    }
+                })?;
+            if let Some((b, p)) = world.bodies.position.iter().enumerate().find(|(_, p)| !domain.contains(p)) {
+                return Err(invalid("domain", format!("body {b} starts outside it, at ({}, {}, {}) m", p.x, p.y, p.z)));
+            }
+            world.set_domain(Some(domain));
+        }
         self.check_pairs(&world)?;
         if let Some(dt) = sim.dt {
             world.set_time_step(dt).map_err(|e| invalid("simulation.dt", e.to_string()))?;

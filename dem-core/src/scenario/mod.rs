@@ -76,6 +76,9 @@ pub struct Scenario {
     /// Walls.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub walls: Vec<WallSpec>,
+    /// The box bodies are deleted outside of; none by default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub domain: Option<DomainSpec>,
     /// What a run writes.
     #[serde(default)]
     pub output: OutputSpec,

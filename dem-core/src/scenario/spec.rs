@@ -420,6 +420,18 @@ pub struct MotionSpec {
     pub stop: Option<f64>,
 }
 
+/// `[domain]`: the box bodies must stay in; one whose centre of mass leaves it is deleted at the
+/// next neighbour-list build, as EDEM deletes particles that leave its domain (see
+/// [`crate::domain`]). Default: none, the world is unbounded.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DomainSpec {
+    /// Lower corner, m.
+    pub min: [f64; 3],
+    /// Upper corner, m.
+    pub max: [f64; 3],
+}
+
 /// `[output]`: what a run writes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -453,7 +465,8 @@ pub struct ProbeSpec {
     /// Column prefix. Default `body<N>` or `contact<A>_<B>`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
-    /// The body of a particle probe (file order, from 0).
+    /// The body of a particle probe (file order, from 0: the body's id). Once a body is deleted
+    /// for leaving the `domain`, its cells are empty.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub body: Option<usize>,
     /// The two bodies of a contact probe; the force is the one on the first.

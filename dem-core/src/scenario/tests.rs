@@ -265,3 +265,15 @@ fn box_and_stl_walls_become_meshes_and_stl_paths_are_relative_to_the_file() {
     assert!((tray.bounds().extent().x - 0.2).abs() < 1e-6 && (tray.bounds().min.z - 1.0).abs() < 1e-6);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_domain_is_refused_when_inverted_or_when_a_body_starts_outside_it() {
+    let particle = "[[particles]]\nposition = [0, 0, 0.01]\nmaterial = \"soil\"\n";
+    let e = build_err(&format!("{particle}[domain]\nmin = [-1, -1, 0.02]\nmax = [1, 1, 1]\n"));
+    assert!(e.contains("domain") && e.contains("body 0 starts outside it, at (0, 0, 0.01) m"), "{e}");
+    let e = build_err(&format!("{particle}[domain]\nmin = [-1, -1, 0]\nmax = [1, -2, 1]\n"));
+    assert!(e.contains("domain") && e.contains("min.y (-1) must be below max.y (-2)"), "{e}");
+    let w =
+        scenario(&format!("{particle}[domain]\nmin = [-1, -1, 0]\nmax = [1, 1, 1]\n")).build(Path::new(".")).unwrap();
+    assert_eq!(w.domain().map(|d| d.max()), Some(Vec3::new(1.0, 1.0, 1.0)));
+}

@@ -95,6 +95,7 @@ pub(crate) fn combine(stats: &[RunStats]) -> RunStats {
     let last = stats.last().expect("at least one phase");
     RunStats {
         particles: last.particles,
+        lost_particles: stats.iter().map(|s| s.lost_particles).sum(),
         spheres: last.spheres,
         steps: stats.iter().map(|s| s.steps).sum(),
         simulated_time_s: last.simulated_time_s,

@@ -5,8 +5,9 @@
 //! speed below 0.5 % of √(g·d), or a cap), the plate turns about y at the preset's rate, so that
 //! +x goes down. Every 5 ms the particle centres, taken in the plate's frame, go to a
 //! [`SlideDetector`]: sliding is declared when the median particle has moved one diameter down the
-//! slope, and the onset angle is back-dated to where that displacement rose through 10 % of a
-//! diameter (see [`crate::measure::slide`]). The run stops there, or at 60°.
+//! slope, and the onset angle is back-dated to the start of the accelerating motion that got it
+//! there (see [`crate::measure::OnsetRule::Acceleration`]). The run stops there, or at 60°.
+//! Clumps that fall off the plate leave the trial's domain and are deleted.
 //!
 //! | preset | sphere radius | plate | soil mass | tilt rate |
 //! |---|---|---|---|---|
@@ -26,12 +27,14 @@ use crate::preset::{Preset, cohesion_scale};
 use crate::report::{Measurement, TrialKind, TrialReport};
 use crate::setup::{self, STEEL, Watch, add_soil, usable};
 use dem_core::World;
+use dem_core::domain::Domain;
 use dem_core::factory::Region;
 use dem_core::math::Vec3;
 use dem_core::wall::{Motion, Wall, WallShape};
 use serde::{Deserialize, Serialize};
 
-/// The onset level of the down-slope displacement, in particle diameters (see [`run`]).
+/// The onset level of the down-slope displacement, in particle diameters, where the
+/// acceleration fit has too few samples (see [`run`]).
 pub const ONSET_FRACTION: f64 = 0.1;
 
 /// The largest tilt, degrees: a sample still at rest there reports no slide.
@@ -96,6 +99,16 @@ pub fn run_with(cfg: &mut TrialConfig<'_>, s: SlideSetup) -> Result<TrialReport,
         material: STEEL as u16,
         motion: Motion::fixed(),
     })?;
+    // Clumps that leave the plate are deleted a few diameters past its edges, as EDEM deletes
+    // particles that leave its domain: one falling for ever would force a neighbour-list build
+    // every step. The box holds the plate at every tilt up to `MAX_ANGLE_DEG` and the sample's
+    // drop.
+    let margin = 3.0 * d;
+    let top = d + height.max(2.0 * d) + s.plate_size;
+    world.set_domain(Some(Domain::new(
+        Vec3::new(-half - margin, -half - margin, -half - margin),
+        Vec3::new(half + margin, half + margin, top),
+    )?));
     world.validate()?;
     let out = cfg.out_dir.clone();
     setup::create_dir(&out)?;
@@ -120,7 +133,8 @@ pub fn run_with(cfg: &mut TrialConfig<'_>, s: SlideSetup) -> Result<TrialReport,
         let t0 = world.time;
         world.walls[0].motion = Motion { angular_velocity: Vec3::new(0.0, omega, 0.0), start: t0, ..Motion::fixed() };
         let plate = TiltingPlate::horizontal(Vec3::zeros(), Vec3::y()).expect("the y axis is a valid tilt axis");
-        // Onset at a tenth of a diameter rather than the detector's default hundredth: a heap of
+        // The onset is the start of the accelerating slide; where that cannot be fitted, the
+        // level is a tenth of a diameter rather than the detector's default hundredth: a heap of
         // cohesive clumps creeps by a few hundredths of a diameter as the plate tilts, long before
         // the sample slides, and the default would date the onset back into that creep.
         let mut params = SlideParams::new(plate.downslope(), d).expect("a positive diameter is valid");
@@ -129,6 +143,10 @@ pub fn run_with(cfg: &mut TrialConfig<'_>, s: SlideSetup) -> Result<TrialReport,
         let cap = MAX_ANGLE_DEG / s.tilt_rate_deg_s;
         let mut next_sample = t0;
         let mut failure = None;
+        // The detector follows the clumps present when the tilt starts, by id; one deleted for
+        // leaving the domain (it fell off the plate) keeps its last position, far down-slope.
+        let ids: Vec<u64> = world.bodies.id.clone();
+        let mut last = plate.positions_to_plate_frame(0.0, &world.bodies.position);
         let tilt = setup::run(
             &mut world,
             cap,
@@ -141,7 +159,12 @@ pub fn run_with(cfg: &mut TrialConfig<'_>, s: SlideSetup) -> Result<TrialReport,
                 if w.time + 1e-12 >= next_sample {
                     next_sample += 0.005;
                     let local = plate.positions_to_plate_frame(angle, &w.bodies.position);
-                    match detector.push(&SlideSample { time_s: w.time, plate_angle_rad: angle, positions: &local }) {
+                    for (id, p) in w.bodies.id.iter().zip(local) {
+                        if let Ok(k) = ids.binary_search(id) {
+                            last[k] = p;
+                        }
+                    }
+                    match detector.push(&SlideSample { time_s: w.time, plate_angle_rad: angle, positions: &last }) {
                         Ok(found) => {
                             samples.push((w.time, angle.to_degrees(), detector.displacement_m().unwrap_or(0.0)));
                             if let Some(o) = found {
