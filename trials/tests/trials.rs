@@ -72,14 +72,15 @@ fn sticky_sample_slides_at_atan_mu_at_low_friction_and_never_holds_past_it() {
         let r = run_with(&mut cfg, setup).unwrap();
         let angle = r.response.unwrap_or_else(|| panic!("no slide at μ = {mu}: {:?}", r.error));
         let want = mu.atan().to_degrees();
-        if mu < 0.5 {
-            assert!((angle - want).abs() < 1.5, "μ = {mu}: slid at {angle:.2}°, atan μ = {want:.2}°");
-        } else {
-            // Known discrepancy, open: at μ = 0.589 this tiny sample goes early, 23–29° against
-            // 30.5° over seeds 5–8 (it fails by parts before the block slides, and the detector
-            // dates the onset from the first tenth of a diameter). It must never hold past atan μ.
-            assert!(angle < want + 1.5 && angle > 20.0, "μ = {mu}: slid at {angle:.2}°, atan μ = {want:.2}°");
-        }
+        let Some(Measurement::Slide { onset: Some(o), .. }) = &r.measurement else { panic!("{:?}", r.measurement) };
+        // The trigger (one diameter down the plate) bounds the onset from above: it came 0.1°
+        // below to 1.0° above atan μ = 30.5° over seeds 5–8 at μ = 0.589, this sample's base
+        // clumps slipping and rolling before the block goes. The onset, the start of the
+        // accelerating rise that got there, came 1.0–2.7° below atan μ over those seeds (dated
+        // from the first tenth of a diameter instead, the creep before it gave 23–29°).
+        assert!(angle <= o.trigger_angle_deg, "{o:?}");
+        assert!((o.trigger_angle_deg - want).abs() < 1.5, "μ = {mu}: trigger at {:.2}°", o.trigger_angle_deg);
+        assert!(angle > want - 1.5 && angle < want + 0.5, "μ = {mu}: slid at {angle:.2}°, atan μ = {want:.2}°");
     }
 }
 

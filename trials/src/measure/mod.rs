@@ -29,7 +29,9 @@ pub use repose::{
     measure_repose, surface_profiles,
 };
 pub use robust_line::{LineFit, fit_line_robust};
-pub use slide::{SlideCriterion, SlideDetector, SlideOnset, SlideParams, SlideSample, TiltingPlate, detect_slide};
+pub use slide::{
+    OnsetRule, SlideCriterion, SlideDetector, SlideOnset, SlideParams, SlideSample, TiltingPlate, detect_slide,
+};
 
 use nalgebra::Vector3;
 

@@ -26,13 +26,17 @@
 //! 4. **Onset.** The angle reported is not the trigger angle, which lags the start of the slide by
 //!    the time needed to move one diameter (≈ 0.3 s or 0.6° at 2°/s when the sample starts
 //!    from rest with zero acceleration, as it does when static and sliding friction are equal, as
-//!    in Hertz–Mindlin). It is the angle at which the displacement last rose through the much
-//!    lower [`SlideParams::onset_m`] before the trigger (default 1% of a diameter), by linear
-//!    interpolation in time between the samples around that crossing and of the plate angle
-//!    between them. With a clean signal the lag is then a few hundredths of a second (≈ 0.13° at
-//!    2°/s for 2 mm particles in the worst, zero-acceleration case); with noise it grows towards
-//!    the trigger angle, which bounds it. Sampling coarser than the lag limits the resolution to
-//!    one sample interval.
+//!    in Hertz–Mindlin). By default ([`OnsetRule::Acceleration`]) it is the start of the
+//!    accelerating rise that reached the trigger: a block let go where friction stops holding it
+//!    moves as (t − t₀)³, and a least-squares fit of that rise from a quarter of the trigger up
+//!    gives t₀, and the plate angle then. A heap of cohesive clumps creeps before it slides (its
+//!    base layer slips a tenth of a diameter over several degrees), and that creep stays below
+//!    the fitted rise instead of dating the onset. [`OnsetRule::Level`] dates it where the
+//!    displacement last rose through the much lower [`SlideParams::onset_m`] (default 1% of a
+//!    diameter) before the trigger, by linear interpolation in time between the samples around
+//!    that crossing and of the plate angle between them: exact for a sample that is still until
+//!    it goes, early for one that creeps. Sampling coarser than the lag limits the resolution to
+//!    about one sample interval.
 //!
 //! [`SlideDetector`] does this sample by sample, so a running simulation can stop as soon as the
 //! onset is found; [`detect_slide`] runs it over a recorded series.
@@ -152,6 +156,34 @@ pub struct SlideParams {
     /// Which displacement is tracked. Default: the median particle.
     #[serde(default)]
     pub criterion: SlideCriterion,
+    /// How the onset is dated once the trigger is reached. [`SlideParams::new`] sets
+    /// [`OnsetRule::Acceleration`]; parameters stored before the rule existed read as
+    /// [`OnsetRule::Level`], the rule they were measured with.
+    #[serde(default)]
+    pub onset_rule: OnsetRule,
+}
+
+/// How the onset of a detected slide is dated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OnsetRule {
+    /// Where the displacement last rose through [`SlideParams::onset_m`] before the trigger.
+    /// Exact for a sample that is still until it slides; a sample that creeps first (the base
+    /// layer of a cohesive heap slips a tenth of a diameter over several degrees before the
+    /// block goes) is dated into its creep.
+    #[default]
+    Level,
+    /// The start of the accelerating rise that reached the trigger. A block released at the
+    /// angle where friction stops holding it accelerates in proportion to the time since
+    /// (s'' = g (sin θ − μ cos θ) grows linearly as θ = ω t passes atan μ), so it moves as
+    /// k (t − t₀)³; where sliding friction is below static friction it starts with a finite
+    /// acceleration, as q (t − t₀)². The rise, the samples from the last one at or below a
+    /// quarter of the trigger to the trigger, is fitted by least squares with
+    /// c + q u² + k u³, u = max(0, t − t₀), q, k ≥ 0, t₀ searched on a grid of a quarter of the
+    /// sampling interval, and the onset is t₀. Creep and early partial slips below the quarter
+    /// level do not enter the fit, so they do not date the onset. Falls back to
+    /// [`OnsetRule::Level`] with fewer than 5 samples in the rise.
+    Acceleration,
 }
 
 impl SlideParams {
@@ -164,9 +196,16 @@ impl SlideParams {
             trigger_m: particle_diameter_m,
             onset_m: 0.01 * particle_diameter_m,
             criterion: SlideCriterion::MedianParticle,
+            onset_rule: OnsetRule::Acceleration,
         };
         p.validate()?;
         Ok(p)
+    }
+
+    /// The same parameters dating the onset by `rule`.
+    pub fn with_onset_rule(mut self, rule: OnsetRule) -> Self {
+        self.onset_rule = rule;
+        self
     }
 
     /// The same parameters tracking `criterion`.
@@ -235,6 +274,117 @@ fn crossing(a: &Observation, b: &Observation, level: f64) -> (f64, f64) {
     (a.time_s + f * (b.time_s - a.time_s), a.angle_rad + f * (b.angle_rad - a.angle_rad))
 }
 
+/// Solves the `n`×`n` system whose augmented matrix is `m` (column 4 the right-hand side) by
+/// Gaussian elimination with partial pivoting; `None` when it is singular.
+fn solve(m: &mut [[f64; 5]; 4], n: usize) -> Option<[f64; 4]> {
+    for c in 0..n {
+        let p = (c..n).max_by(|&a, &b| m[a][c].abs().total_cmp(&m[b][c].abs()))?;
+        if m[p][c].abs() <= 1e-300 {
+            return None;
+        }
+        m.swap(c, p);
+        let pivot = m[c];
+        for row in m.iter_mut().take(n).skip(c + 1) {
+            let f = row[c] / pivot[c];
+            for (v, p) in row.iter_mut().zip(&pivot).skip(c) {
+                *v -= f * p;
+            }
+        }
+    }
+    let mut x = [0.0; 4];
+    for r in (0..n).rev() {
+        let tail: f64 = (r + 1..n).map(|k| m[r][k] * x[k]).sum();
+        x[r] = (m[r][4] - tail) / m[r][r];
+    }
+    x[..n].iter().all(|v| v.is_finite()).then_some(x)
+}
+
+/// The start t₀ of the accelerating rise that ends at the last observation (the trigger) and the
+/// plate angle then, by [`OnsetRule::Acceleration`]; `None` when the rise holds too few samples
+/// to fit.
+fn accelerating_start(history: &[Observation], trigger_m: f64) -> Option<(f64, f64)> {
+    let last = history.last()?;
+    // The rise: from the last sample at or below a quarter of the trigger to the trigger.
+    let first = history.iter().rposition(|o| o.displacement_m <= 0.25 * trigger_m)?;
+    let window = &history[first..];
+    if window.len() < 5 {
+        return None;
+    }
+    // Times relative to the trigger keep the normal equations well scaled.
+    let t: Vec<f64> = window.iter().map(|o| o.time_s - last.time_s).collect();
+    let s: Vec<f64> = window.iter().map(|o| o.displacement_m).collect();
+    // Least squares of s ≈ c + q u² + k u³, u = max(0, t − t₀), for one t₀, with q, k ≥ 0: the
+    // full model, else the better of its two one-term models. The residual, or `None` when no
+    // model fits with a rise.
+    let sse = |t0: f64| -> Option<f64> {
+        let u = |ti: f64| (ti - t0).max(0.0);
+        let models: [&[i32]; 3] = [&[2, 3], &[3], &[2]];
+        let mut best: Option<f64> = None;
+        for powers in models {
+            let n = 1 + powers.len();
+            let row = |ti: f64| {
+                let mut f = [1.0, 0.0, 0.0, 0.0];
+                for (k, &p) in powers.iter().enumerate() {
+                    f[1 + k] = u(ti).powi(p);
+                }
+                f
+            };
+            let mut m = [[0.0f64; 5]; 4];
+            for (&ti, &si) in t.iter().zip(&s) {
+                let f = row(ti);
+                for a in 0..n {
+                    for b in 0..n {
+                        m[a][b] += f[a] * f[b];
+                    }
+                    m[a][4] += f[a] * si;
+                }
+            }
+            let Some(x) = solve(&mut m, n) else { continue };
+            // A rise needs non-negative terms (NaN fails too) and one of them above zero.
+            if x[1..n].iter().any(|&v| v.is_nan() || v < 0.0) || x[1..n].iter().all(|&v| v == 0.0) {
+                continue;
+            }
+            let e: f64 = t
+                .iter()
+                .zip(&s)
+                .map(|(&ti, &si)| {
+                    let f = row(ti);
+                    ((0..n).map(|k| f[k] * x[k]).sum::<f64>() - si).powi(2)
+                })
+                .sum();
+            if best.is_none_or(|b| e < b) {
+                best = Some(e);
+            }
+            if powers.len() == 2 {
+                // The full model fitted with both rises non-negative: it is the best of the three.
+                break;
+            }
+        }
+        best
+    };
+    // t₀ on a grid of a quarter sample, from three rises' length before the window (a cubic from
+    // rest passes the quarter level at 0.63 of its rise to the trigger) to three samples before
+    // the trigger (a rise needs some samples to be told from a step).
+    let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
+    let (t_start, t_end) = (4.0 * t[0], t[t.len() - 3]);
+    let steps = (((t_end - t_start) / (0.25 * dt)).ceil() as usize).clamp(1, 20_000);
+    let mut best: Option<(f64, f64)> = None;
+    for i in 0..=steps {
+        let t0 = t_start + (t_end - t_start) * i as f64 / steps as f64;
+        if let Some(e) = sse(t0)
+            && best.is_none_or(|(_, b)| e < b)
+        {
+            best = Some((t0, e));
+        }
+    }
+    let t0 = best?.0 + last.time_s;
+    // The plate angle at t₀, between the samples around it.
+    let k = history.partition_point(|o| o.time_s <= t0).clamp(1, history.len() - 1);
+    let (a, b) = (&history[k - 1], &history[k]);
+    let f = ((t0 - a.time_s) / (b.time_s - a.time_s)).clamp(0.0, 1.0);
+    Some((t0, a.angle_rad + f * (b.angle_rad - a.angle_rad)))
+}
+
 /// Finds the onset of sliding sample by sample; see the [module documentation](self).
 #[derive(Debug, Clone)]
 pub struct SlideDetector {
@@ -250,6 +400,8 @@ pub struct SlideDetector {
     after_low: Option<Observation>,
     onset: Option<SlideOnset>,
     scratch: Vec<f64>,
+    /// Every observation so far (one per sample: a few thousand in a run).
+    history: Vec<Observation>,
 }
 
 impl SlideDetector {
@@ -268,6 +420,7 @@ impl SlideDetector {
             after_low: None,
             onset: None,
             scratch: Vec::new(),
+            history: Vec::new(),
         })
     }
 
@@ -321,6 +474,7 @@ impl SlideDetector {
         };
         let obs = Observation { time_s: sample.time_s, angle_rad: sample.plate_angle_rad, displacement_m };
         self.samples += 1;
+        self.history.push(obs);
 
         if displacement_m <= self.params.onset_m {
             self.low = Some(obs);
@@ -338,7 +492,11 @@ impl SlideDetector {
             return Ok(None);
         };
         let (trigger_time_s, trigger_angle) = crossing(&prev, &obs, self.params.trigger_m);
-        let (time_s, angle) = crossing(&low, &after, self.params.onset_m);
+        let (time_s, angle) = match self.params.onset_rule {
+            OnsetRule::Level => crossing(&low, &after, self.params.onset_m),
+            OnsetRule::Acceleration => accelerating_start(&self.history, self.params.trigger_m)
+                .unwrap_or_else(|| crossing(&low, &after, self.params.onset_m)),
+        };
         let onset = SlideOnset {
             angle_deg: angle.to_degrees(),
             time_s,
@@ -504,6 +662,27 @@ mod tests {
         assert!(onset.trigger_angle_deg - SLIDE_DEG > 0.4, "{onset:?}");
         assert!(onset.displacement_m >= D && onset.displacement_m < 1.5 * D, "{onset:?}");
         assert_relative_eq!(onset.time_s, onset.angle_deg.to_radians() / OMEGA, max_relative = 1e-9);
+    }
+
+    #[test]
+    fn creep_before_the_slide_dates_the_level_early_but_not_the_acceleration() {
+        // The base layer creeps a tenth of a diameter over the 7° before the block goes (as a
+        // cohesive heap does on the quick slide preset), with jitter of 0.5 % of a diameter.
+        let mut rng = SplitMix64::new(9);
+        let heap = heap(&mut rng, 100);
+        let mu = SLIDE_DEG.to_radians().tan();
+        let creep_from = (SLIDE_DEG - 7.0).to_radians() / OMEGA;
+        let shift = |i: usize, t: f64| {
+            let creep = 0.1 * D * ((t - creep_from).max(0.0) / (7f64.to_radians() / OMEGA)).min(1.5);
+            let jitter = 0.005 * D * ((i as f64 * 1.3 + t * 37.0).sin());
+            creep + jitter + travel(t, SLIDE_DEG, mu)
+        };
+        let level = SlideParams { onset_m: 0.05 * D, ..params() }.with_onset_rule(OnsetRule::Level);
+        let early = run(&level, &heap, 40.0, shift).unwrap();
+        assert!(early.angle_deg < SLIDE_DEG - 2.0, "the level dates the creep: {early:?}");
+        let onset = run(&params(), &heap, 40.0, shift).unwrap();
+        assert!((onset.angle_deg - SLIDE_DEG).abs() < 0.2, "{onset:?}");
+        assert_eq!(onset.trigger_time_s, early.trigger_time_s, "the same trigger");
     }
 
     #[test]
