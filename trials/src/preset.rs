@@ -33,8 +33,8 @@ pub enum Preset {
     /// The paper's scale: 1 mm spheres, its masses and geometry. Hours per run on 2 cores; for a
     /// cluster.
     Paper,
-    /// Coarse-grained: about half a minute per repose or slide run on 2 cores, with the scaling
-    /// rules of this module. What the default calibration uses.
+    /// Coarse-grained: about a minute per repose run and under one per slide run on one thread,
+    /// with the scaling rules of this module. What the default calibration uses.
     #[default]
     Quick,
     /// Seconds per run: for tests of plumbing, not of physics.
@@ -48,6 +48,18 @@ impl Preset {
             Preset::Paper => "paper",
             Preset::Quick => "quick",
             Preset::Tiny => "tiny",
+        }
+    }
+
+    /// The time step of the repose and slide trials, as a fraction of the Rayleigh time step.
+    /// The paper and tiny presets keep the engine's default, 20 % (the conservative end of EDEM's
+    /// 20–40 %); the quick preset, which the default calibration runs 46 times, takes 30 %, well
+    /// inside that range for gravity flows of soft soil, and a third fewer steps (the
+    /// calibration's 29 repose runs took 22 minutes of its 36 at 20 %).
+    pub fn time_step_fraction(self) -> f64 {
+        match self {
+            Preset::Paper | Preset::Tiny => dem_core::timestep::DEFAULT_FRACTION,
+            Preset::Quick => 0.3,
         }
     }
 

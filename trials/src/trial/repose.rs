@@ -144,6 +144,9 @@ pub fn run(cfg: &mut TrialConfig<'_>) -> Result<TrialReport, TrialError> {
         material: STEEL as u16,
         motion: Motion::fixed(),
     })?;
+    if let Some(r) = world.rayleigh_time_step() {
+        world.set_time_step(cfg.preset.time_step_fraction() * r)?;
+    }
     world.validate()?;
     let out = cfg.out_dir.clone();
     setup::create_dir(&out)?;

@@ -109,6 +109,9 @@ pub fn run_with(cfg: &mut TrialConfig<'_>, s: SlideSetup) -> Result<TrialReport,
         Vec3::new(-half - margin, -half - margin, -half - margin),
         Vec3::new(half + margin, half + margin, top),
     )?));
+    if let Some(r) = world.rayleigh_time_step() {
+        world.set_time_step(cfg.preset.time_step_fraction() * r)?;
+    }
     world.validate()?;
     let out = cfg.out_dir.clone();
     setup::create_dir(&out)?;
@@ -146,6 +149,8 @@ pub fn run_with(cfg: &mut TrialConfig<'_>, s: SlideSetup) -> Result<TrialReport,
         // The detector follows the clumps present when the tilt starts, by id; one deleted for
         // leaving the domain (it fell off the plate) keeps its last position, far down-slope.
         let ids: Vec<u64> = world.bodies.id.clone();
+        // Ids ascend: the trial's bodies are never sorted, and deletion keeps their order.
+        debug_assert!(ids.windows(2).all(|w| w[0] < w[1]));
         let mut last = plate.positions_to_plate_frame(0.0, &world.bodies.position);
         let tilt = setup::run(
             &mut world,
