@@ -213,41 +213,7 @@ fn a_diverged_run_reports_its_step_and_writes_no_broken_rows() {
 #[test]
 fn a_particle_leaving_the_domain_is_deleted_counted_and_its_probe_goes_blank() {
     // Two spheres in free fall, one already moving down fast; the domain's floor is 5 cm down.
-    let text = r#"
-[simulation]
-duration = 0.1
-
-[[materials]]
-name = "soil"
-density = 1061.4
-shear_modulus = 2.73e6
-poisson = 0.25
-
-[[pairs]]
-materials = ["soil", "soil"]
-restitution = 0.5
-static_friction = 0.5
-
-[[particles]]
-position = [0, 0, 0]
-velocity = [0, 0, -2]
-material = "soil"
-
-[[particles]]
-position = [0.01, 0, 0]
-material = "soil"
-
-[domain]
-min = [-0.1, -0.1, -0.05]
-max = [0.1, 0.1, 0.1]
-
-[output]
-vtk = true
-series_interval = 0.005
-vtk_interval = 0.05
-probes = [{ name = "fast", body = 0 }, { name = "slow", body = 1 }]
-"#;
-    let s = Scenario::from_toml_str(text).unwrap();
+    let s = example("leave.toml");
     let out = temp_dir("domain");
     let summary = run(&s, &out);
     assert_eq!(summary.outcome, RunOutcome::Finished { steps: summary.steps });
