@@ -134,21 +134,18 @@ impl<W: Write> SeriesWriter<W> {
                 Probe::Contact { bodies: [a, c], .. } => {
                     let (mut overlap, mut force, mut n) = (0.0, Vec3::zeros(), 0usize);
                     // A deleted body touches nothing.
-                    let (a, c) = match (world.body_index(*a as u64), world.body_index(*c as u64)) {
-                        (Some(a), Some(c)) => (a, c),
-                        _ => (usize::MAX, usize::MAX),
-                    };
-                    let (a, c) = (&a, &c);
-                    for k in &contacts {
-                        if k.bodies == [*a, *c] {
-                            force += k.force;
-                        } else if k.bodies == [*c, *a] {
-                            force -= k.force;
-                        } else {
-                            continue;
+                    if let Some((a, c)) = world.body_index(*a as u64).zip(world.body_index(*c as u64)) {
+                        for k in &contacts {
+                            if k.bodies == [a, c] {
+                                force += k.force;
+                            } else if k.bodies == [c, a] {
+                                force -= k.force;
+                            } else {
+                                continue;
+                            }
+                            overlap += k.overlap;
+                            n += 1;
                         }
-                        overlap += k.overlap;
-                        n += 1;
                     }
                     row.push(fmt_f64(overlap));
                     push3(&mut row, &force);
