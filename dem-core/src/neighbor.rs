@@ -5,6 +5,13 @@
 //! last build, so no contact can be missed in between. Contact state lives beside the list and is
 //! carried to the new list by merging the two sorted lists. Pairs are kept sorted, so every later
 //! gather visits each sphere's contacts in the same order on every run and thread count.
+//!
+//! Spheres are grouped in blocks of consecutive indices (a power of two set by the number of
+//! spheres alone, never by the thread count). A pair whose two spheres share a block is summed
+//! into both of them by the task that owns the block; a pair that straddles two blocks is summed
+//! into its first sphere there and handed to its second through a per-pair record, which that
+//! sphere's gather reads through `cross_start`/`cross`. Spheres are sorted along a space-filling
+//! curve, so most pairs share a block and never travel through memory twice.
 
 use crate::contact::ContactState;
 use crate::math::Vec3;
@@ -14,6 +21,14 @@ use rayon::prelude::*;
 /// small enough that two threads stay balanced on 5,000 spheres.
 const BUILD_CHUNK: usize = 256;
 
+/// Spheres per block for `n` spheres: about `n/32` rounded up to a power of two, between 256 and
+/// 4096. Large blocks keep most pairs inside one (a 4096-sphere block's sums, 256 kB, still fit
+/// a core's L2 cache); 32 or more blocks keep two threads balanced. A function of `n` alone, so
+/// the summation order, and with it every bit of a run, does not depend on the thread count.
+pub fn block_size(n: usize) -> usize {
+    (n / 32).next_power_of_two().clamp(256, 4096)
+}
+
 /// The Verlet list and the contact state of each listed pair.
 #[derive(Debug, Clone, Default)]
 pub struct NeighborList {
@@ -21,10 +36,15 @@ pub struct NeighborList {
     pub pairs: Vec<[u32; 2]>,
     /// Contact state per pair, in the same order.
     pub state: Vec<ContactState>,
-    /// For each sphere, the range of its entries in `entries` (CSR), length spheres + 1.
-    pub start: Vec<u32>,
-    /// (pair index, sphere is the first of the pair), grouped by sphere, in pair order.
-    pub entries: Vec<(u32, bool)>,
+    /// Spheres per block (see [`block_size`]).
+    pub block: usize,
+    /// For each block, the start of the pairs whose first sphere is in it, length blocks + 1.
+    pub block_pairs: Vec<u32>,
+    /// For each sphere, the range of its entries in `cross` (CSR), length spheres + 1.
+    pub cross_start: Vec<u32>,
+    /// Indices of the pairs that straddle two blocks, grouped by their second sphere, in pair
+    /// order.
+    pub cross: Vec<u32>,
     /// Sphere positions at the last build.
     reference: Vec<Vec3>,
     /// Skin distance, m.
@@ -81,8 +101,9 @@ impl NeighborList {
     /// Forces a rebuild at the next use (the contact state of surviving pairs is kept).
     pub fn invalidate(&mut self) {
         self.reference.clear();
-        self.start.clear();
-        self.entries.clear();
+        self.block_pairs.clear();
+        self.cross_start.clear();
+        self.cross.clear();
     }
 
     /// Rebuilds the list for spheres at `positions` with `radius` and owning `body`.
@@ -139,26 +160,30 @@ impl NeighborList {
         }
         self.pairs = new_pairs;
         self.state = new_state;
-        // CSR by sphere: counting sort of pair ends, pair order kept within each sphere.
+        // Blocks: where each block's pairs begin (pairs are sorted by their first sphere).
+        self.block = block_size(n);
+        let blocks = n.div_ceil(self.block).max(1);
+        self.block_pairs =
+            (0..=blocks).map(|b| self.pairs.partition_point(|p| (p[0] as usize) < b * self.block) as u32).collect();
+        // CSR of the straddling pairs by second sphere: a counting sort, pair order kept.
+        let block = self.block;
+        let straddles = |p: &[u32; 2]| p[0] as usize / block != p[1] as usize / block;
         let mut count = vec![0u32; n + 1];
-        for p in &self.pairs {
-            count[p[0] as usize + 1] += 1;
+        for p in self.pairs.iter().filter(|p| straddles(p)) {
             count[p[1] as usize + 1] += 1;
         }
         for i in 0..n {
             count[i + 1] += count[i];
         }
         let mut fill = count.clone();
-        let mut entries = vec![(0u32, false); self.pairs.len() * 2];
-        for (k, p) in self.pairs.iter().enumerate() {
-            for (side, s) in [(true, p[0]), (false, p[1])] {
-                let at = &mut fill[s as usize];
-                entries[*at as usize] = (k as u32, side);
-                *at += 1;
-            }
+        let mut cross = vec![0u32; count[n] as usize];
+        for (k, p) in self.pairs.iter().enumerate().filter(|(_, p)| straddles(p)) {
+            let at = &mut fill[p[1] as usize];
+            cross[*at as usize] = k as u32;
+            *at += 1;
         }
-        self.start = count;
-        self.entries = entries;
+        self.cross_start = count;
+        self.cross = cross;
     }
 }
 
@@ -334,9 +359,26 @@ mod tests {
             }
         }
         assert_eq!(list.pairs, brute);
-        // CSR lists every pair twice, once per sphere.
-        assert_eq!(list.entries.len(), 2 * brute.len());
-        assert_eq!(list.start[pos.len()] as usize, 2 * brute.len());
+        // 512 spheres make two blocks of 256; each block's pairs are those of its first spheres.
+        assert_eq!(list.block, 256);
+        assert_eq!(list.block_pairs.len(), 3);
+        for b in 0..2 {
+            let range = list.block_pairs[b] as usize..list.block_pairs[b + 1] as usize;
+            assert!(list.pairs[range].iter().all(|p| p[0] as usize / 256 == b));
+        }
+        assert_eq!(list.block_pairs[2] as usize, brute.len());
+        // The cross CSR lists exactly the straddling pairs, under their second sphere, in order.
+        let straddling: Vec<usize> = (0..brute.len()).filter(|&k| brute[k][0] < 256 && brute[k][1] >= 256).collect();
+        assert!(!straddling.is_empty() && straddling.len() < brute.len() / 2, "{} straddle", straddling.len());
+        let mut listed = Vec::new();
+        for s in 0..pos.len() {
+            for &k in &list.cross[list.cross_start[s] as usize..list.cross_start[s + 1] as usize] {
+                assert_eq!(brute[k as usize][1] as usize, s);
+                listed.push(k as usize);
+            }
+        }
+        listed.sort_unstable();
+        assert_eq!(listed, straddling);
     }
 
     #[test]

@@ -2,9 +2,11 @@
 //!
 //! One step is velocity Verlet: a half kick of velocities and angular momenta with the forces of
 //! the last step, a drift of positions and orientations, new contact forces, and a second half
-//! kick. Forces are computed per pair in parallel into a per-pair buffer and then gathered per
-//! sphere and per body in a fixed order, with no atomics or thread-local sums, so 1 and 2 threads
-//! give bit-identical states.
+//! kick. Pair forces are summed per sphere in blocks of spheres ([`pair_pass`]) and then gathered
+//! per body in a fixed order, with no atomics or thread-local sums, so 1 and 2 threads give
+//! bit-identical states.
+
+mod pair_pass;
 
 use crate::contact::{ContactInput, ContactState, PairConstants, contact_force, rolling};
 use crate::domain::Domain;
@@ -16,6 +18,7 @@ use crate::outcome::RunOutcome;
 use crate::particle::{Bodies, Spheres};
 use crate::timestep::{DEFAULT_FRACTION, rayleigh};
 use crate::wall::{FarMarks, Pose, Wall};
+use pair_pass::{PairPass, SphereSum, arm_length};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -43,8 +46,9 @@ struct WallContact {
     seen: bool,
 }
 
-/// What a pair contributes this step: one cache line, written once by the pair pass and read by
-/// the gathers of both spheres, which derive their torques and rolling-friction arms from it.
+/// What a pair contributes this step: one cache line, written by the pair pass for a pair that
+/// straddles two blocks and read by the gather of its second sphere, which derives its torque and
+/// rolling-friction arm from it (and, for outputs, for every touching pair).
 #[derive(Debug, Clone, Copy, Default)]
 #[repr(align(64))]
 struct PairOut {
@@ -129,10 +133,15 @@ pub struct World {
     /// Spheres too far from a wall to be tested against it this step.
     wall_far: FarMarks,
     pair_out: Vec<PairOut>,
-    /// Whether each listed pair touches this step. `pair_out` is written only for those: two in
-    /// five listed pairs are skin-deep gaps (peer benchmark), and neither writing their zero lines
-    /// nor the gathers' reading them back is needed (skipping a zero adds nothing).
+    /// Whether each listed pair has a record in `pair_out` this step: touching and straddling two
+    /// blocks (or touching at all, while contact forces are recorded).
     pair_touch: Vec<bool>,
+    /// Each sphere's sums of its pair forces this step.
+    sphere_sum: Vec<SphereSum>,
+    /// Keep every touching pair's force for [`World::sphere_contacts`].
+    record_contacts: bool,
+    /// Whether the last pair pass kept them.
+    contacts_recorded: bool,
     kin: Vec<SphereKin>,
     /// Gravity, m/s².
     pub gravity: Vec3,
@@ -220,6 +229,9 @@ impl Clone for World {
             wall_far: self.wall_far.clone(),
             pair_out: self.pair_out.clone(),
             pair_touch: self.pair_touch.clone(),
+            sphere_sum: self.sphere_sum.clone(),
+            record_contacts: self.record_contacts,
+            contacts_recorded: self.contacts_recorded,
             kin: self.kin.clone(),
             gravity: self.gravity,
             dt: self.dt,
@@ -254,6 +266,9 @@ impl World {
             wall_far: FarMarks::default(),
             pair_out: Vec::new(),
             pair_touch: Vec::new(),
+            sphere_sum: Vec::new(),
+            record_contacts: false,
+            contacts_recorded: false,
             kin: Vec::new(),
             gravity,
             dt: None,
@@ -655,9 +670,21 @@ impl World {
             + self.wall_contacts.iter().map(|w| w.iter().filter(|c| c.state.formed()).count()).sum::<usize>()
     }
 
-    /// The sphere–sphere contacts in force this step, in neighbour-list order.
-    pub fn sphere_contacts(&self) -> Vec<SphereContact> {
-        self.neighbors
+    /// Keeps, from the next step on, the force of every touching sphere pair for
+    /// [`World::sphere_contacts`]. Off by default: a step then writes the force records only of
+    /// the pairs that straddle two blocks of spheres, and is faster for it (see `pair_pass`).
+    pub fn record_contacts(&mut self, on: bool) {
+        self.record_contacts = on;
+    }
+
+    /// The sphere–sphere contacts in force this step, in neighbour-list order; `None` unless
+    /// [`World::record_contacts`] was on for the step.
+    pub fn sphere_contacts(&self) -> Option<Vec<SphereContact>> {
+        if !self.contacts_recorded {
+            return None;
+        }
+        let contacts = self
+            .neighbors
             .pairs
             .iter()
             .zip(&self.neighbors.state)
@@ -669,7 +696,8 @@ impl World {
                 overlap: o.overlap,
                 force: o.force,
             })
-            .collect()
+            .collect();
+        Some(contacts)
     }
 
     /// The spheres of body `b`, as a range of sphere indices.
@@ -771,7 +799,7 @@ impl World {
                 nl.moved_too_far(k, x)
             })
             .reduce(|| false, |a, c| a || c);
-        moved || nl.builds == 0 || s.position.len() != nl.start.len().saturating_sub(1)
+        moved || nl.builds == 0 || s.position.len() != nl.cross_start.len().saturating_sub(1)
     }
 
     /// Contact forces of the current configuration into body force, torque and rolling torque;
@@ -798,68 +826,25 @@ impl World {
         );
         let dt = self.time_step();
         let nmat = self.materials.len();
-        let (spheres, constants, kin) = (&self.spheres, &self.constants, &self.kin);
-        self.pair_out.resize(self.neighbors.pairs.len(), PairOut::default());
-        self.pair_touch.resize(self.neighbors.pairs.len(), false);
-        // Set when some pair overlaps beyond the limit; only then does `divergence` scan.
-        // A flag, not a sum: which particle is reported is still decided by an ordered scan.
-        let alarm = &self.alarm;
-        let limit = self.overlap_limit;
-        self.neighbors
-            .pairs
-            .par_iter()
-            .zip(self.neighbors.state.par_iter_mut())
-            .zip(self.pair_out.par_iter_mut())
-            .zip(self.pair_touch.par_iter_mut())
-            .for_each(|(((p, st), out), touch)| {
-                *touch = false;
-                let (ki, kj) = (&kin[p[0] as usize], &kin[p[1] as usize]);
-                let d = ki.position - kj.position;
-                let (ri, rj) = (ki.radius, kj.radius);
-                let dist2 = d.norm_squared();
-                if !st.formed() && dist2 >= (ri + rj) * (ri + rj) {
-                    return;
-                }
-                let Some(c) = &constants[ki.material as usize * nmat + kj.material as usize] else {
-                    return;
-                };
-                let dist = dist2.sqrt();
-                let overlap = ri + rj - dist;
-                if overlap > limit * ri.min(rj) {
-                    alarm.store(true, Ordering::Relaxed);
-                }
-                let n = if dist > 0.0 { d * (1.0 / dist) } else { Vec3::z() };
-                // Arms from the bodies' centres of mass to the contact point.
-                let ai = ki.offset - n * (ri - 0.5 * overlap);
-                let aj = kj.offset + n * (rj - 0.5 * overlap);
-                let vi = ki.velocity + ki.angular_velocity.cross(&ai);
-                let vj = kj.velocity + kj.angular_velocity.cross(&aj);
-                let (mi, mj) = (ki.mass, kj.mass);
-                let inp = ContactInput {
-                    overlap,
-                    normal: n,
-                    relative_velocity: vi - vj,
-                    r_star: ri * rj / (ri + rj),
-                    m_star: mi * mj / (mi + mj),
-                    dt,
-                };
-                if let Some(f) = contact_force(c, &inp, st) {
-                    *touch = true;
-                    *out = PairOut {
-                        force: f.force,
-                        normal: n,
-                        overlap,
-                        roll: c.rolling_friction * f.elastic_normal_force.abs(),
-                    };
-                }
-            });
+        PairPass {
+            kin: &self.kin,
+            constants: &self.constants,
+            nmat,
+            dt,
+            limit: self.overlap_limit,
+            alarm: &self.alarm,
+            record_all: self.record_contacts,
+        }
+        .run(&mut self.neighbors, &mut self.pair_out, &mut self.pair_touch, &mut self.sphere_sum);
+        self.contacts_recorded = self.record_contacts;
+        let (spheres, constants, kin, sums) = (&self.spheres, &self.constants, &self.kin, &self.sphere_sum);
 
         let walls = &self.walls;
         let wall_far = &self.wall_far;
         let wall_range = &self.wall_range;
         let (pairs_out, touching, nl) = (&self.pair_out, &self.pair_touch, &self.neighbors);
-        // Gather per body, sphere by sphere: pair contributions in pair order, then walls in wall
-        // order. Wall contacts are kept per body, so each body's gather owns its state.
+        // Gather per body, sphere by sphere: the sphere's pair sums (its in-block pairs, then its
+        // straddling pairs, each in list order), then walls in wall order. Wall contacts are kept per body, so each body's gather owns its state.
         let g = self.gravity;
         let bs = &self.body_spheres;
         let alarm = &self.alarm;
@@ -890,33 +875,28 @@ impl World {
                         c.seen = false;
                     }
                     for s in bs[b] as usize..bs[b + 1] as usize {
-                        // The arm from the centre of mass to a contact point is the sphere's offset
-                        // less (rₛ − δ/2) along the normal; a plain sphere has no offset, and its
-                        // rolling-friction arm is then rₛ − δ/2 without a square root.
+                        // This sphere's in-block sums, then its straddling pairs in list order. It
+                        // is their second sphere: its force is −F, its normal −n, and its torque
+                        // about its centre (n·l) × (−F) = −l·(n × F).
+                        let sum = &sums[s];
+                        let (mut fs, mut ts, mut rs) = (sum.force, sum.torque, sum.roll);
+                        // A plain sphere's arm is zero: its packed record's second line is not read.
                         let plain = spheres.offset[s] == Vec3::zeros();
-                        let offset = spheres.position[s] - pos;
+                        let offset = if plain { Vec3::zeros() } else { kin[s].offset };
                         let rad = spheres.radius[s];
-                        for &(k, first) in &nl.entries[nl.start[s] as usize..nl.start[s + 1] as usize] {
+                        for &k in &nl.cross[nl.cross_start[s] as usize..nl.cross_start[s + 1] as usize] {
                             if !touching[k as usize] {
                                 continue;
                             }
                             let o = &pairs_out[k as usize];
-                            // A sign rather than a branch: which end of a pair a sphere is follows
-                            // no pattern, so a branch would be mispredicted about every other
-                            // entry. (Multiplying by ±1 is exact: the sums are unchanged.)
-                            let sign = if first { 1.0 } else { -1.0 };
-                            let (fs, ns) = (o.force * sign, o.normal * sign);
                             let lever = rad - 0.5 * o.overlap;
-                            f += fs;
-                            if plain {
-                                t += (ns * -lever).cross(&fs);
-                                r += o.roll * lever;
-                            } else {
-                                let arm = offset - ns * lever;
-                                t += arm.cross(&fs);
-                                r += o.roll * arm.norm();
-                            }
+                            fs -= o.force;
+                            ts -= o.normal.cross(&o.force) * lever;
+                            rs += o.roll * arm_length(&offset, &o.normal, lever);
                         }
+                        f += fs;
+                        t += if plain { ts } else { offset.cross(&fs) + ts };
+                        r += rs;
                         if walls.is_empty() {
                             continue;
                         }
@@ -1073,19 +1053,29 @@ impl World {
         let pairs = &self.neighbors.pairs;
         if let Some(k) = (0..pairs.len()).into_par_iter().find_first(|&k| {
             let [i, j] = pairs[k];
-            self.pair_touch[k]
-                && self.pair_out[k].overlap > self.overlap_limit * s.radius[i as usize].min(s.radius[j as usize])
+            self.neighbors.state[k].formed()
+                && self.pair_overlap(k) > self.overlap_limit * s.radius[i as usize].min(s.radius[j as usize])
         }) {
             let [i, j] = pairs[k];
             return Some((
                 s.body[i as usize] as usize,
                 format!(
                     "overlap {:.3e} m with body {} exceeds {} of the smaller radius (time step too large or particles created overlapping)",
-                    self.pair_out[k].overlap, s.body[j as usize], self.overlap_limit
+                    self.pair_overlap(k),
+                    s.body[j as usize],
+                    self.overlap_limit
                 ),
             ));
         }
         None
+    }
+
+    /// The overlap of listed pair `k` at the spheres' current positions, m: after a step, the
+    /// overlap its force was computed at (the same expression as the pair pass's).
+    fn pair_overlap(&self, k: usize) -> f64 {
+        let [i, j] = self.neighbors.pairs[k].map(|v| v as usize);
+        let s = &self.spheres;
+        s.radius[i] + s.radius[j] - (s.position[i] - s.position[j]).norm_squared().sqrt()
     }
 
     /// Advances one step. `Err` carries the outcome when the step diverged.
@@ -1145,10 +1135,7 @@ impl World {
         let mut e = 0.0;
         for (k, p) in self.neighbors.pairs.iter().enumerate() {
             let (i, j) = (p[0] as usize, p[1] as usize);
-            let d = match self.pair_touch.get(k) {
-                Some(true) => self.pair_out[k].overlap,
-                _ => 0.0,
-            };
+            let d = if self.neighbors.state[k].formed() { self.pair_overlap(k) } else { 0.0 };
             if d > 0.0
                 && let Some(c) = self.constants[s.material[i] as usize * nmat + s.material[j] as usize]
             {

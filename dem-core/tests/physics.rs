@@ -635,3 +635,81 @@ fn adding_bodies_to_a_running_world_keeps_its_contact_springs() {
     let n = plain.bodies.len();
     assert!(same_bits(&grown.bodies.position[..n], &plain.bodies.position), "the new body disturbed the others");
 }
+
+/// A gas of 648 dumbbell clumps (1,296 spheres: six blocks of the pair pass, so pairs inside a
+/// block and pairs straddling two both occur), with random velocities, spins and orientations,
+/// friction and cohesion but no rolling friction and no walls or gravity.
+fn dumbbell_gas(seed: u64) -> World {
+    use dem_core::clump::ClumpTemplate;
+    use dem_core::math::Quat;
+    let mut w = World::new(table(0.5, 0.5, 0.0, 0.1), Vec3::zeros());
+    let mut s = seed;
+    let mut rnd = || {
+        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    let bell =
+        ClumpTemplate::new("dumbbell", vec![(Vec3::new(-0.6 * R, 0.0, 0.0), R), (Vec3::new(0.6 * R, 0.0, 0.0), R)])
+            .unwrap();
+    let (nx, ny, nz) = (9, 9, 8);
+    for k in 0..nx * ny * nz {
+        let (x, y, z) = ((k % nx) as f64, ((k / nx) % ny) as f64, (k / (nx * ny)) as f64);
+        let p = Vec3::new(x, y, z) * 3.3 * R;
+        let axis = Vec3::new(rnd(), rnd(), rnd());
+        let q = Quat::from_scaled_axis(axis * 6.0);
+        let b = w.add_clump(&bell, p, q, Vec3::new(rnd(), rnd(), rnd()) * 0.6, 0, 0).unwrap();
+        w.set_angular_velocity(b, Vec3::new(rnd(), rnd(), rnd()) * 400.0);
+    }
+    w.sort_spatially().unwrap();
+    w
+}
+
+/// Total linear momentum, kg·m/s, and angular momentum about the origin, kg·m²/s.
+fn momenta(w: &World) -> (Vec3, Vec3) {
+    let b = &w.bodies;
+    (0..b.len()).fold((Vec3::zeros(), Vec3::zeros()), |(p, l), i| {
+        let mv = b.velocity[i] * b.mass[i];
+        (p + mv, l + b.position[i].cross(&mv) + b.angular_momentum[i])
+    })
+}
+
+#[test]
+fn clumps_colliding_across_blocks_conserve_momentum_and_angular_momentum() {
+    // Each contact's force acts at one point on both bodies (the sphere centres less their
+    // levers meet there), equal and opposite, so no sum of contacts, in-block or straddling, may
+    // create momentum or angular momentum. A wrong sign or arm on either path breaks one of them.
+    let mut w = dumbbell_gas(17);
+    let (p0, l0) = momenta(&w);
+    let b = &w.bodies;
+    let p_scale: f64 = (0..b.len()).map(|i| b.mass[i] * b.velocity[i].norm()).sum();
+    let l_scale: f64 = (0..b.len())
+        .map(|i| b.mass[i] * b.position[i].norm() * b.velocity[i].norm() + b.angular_momentum[i].norm())
+        .sum();
+    let mut touching = 0;
+    for _ in 0..12 {
+        w.run_until(w.time + 4e-4, |_| false);
+        touching += w.contact_count();
+    }
+    let (p, l) = momenta(&w);
+    assert!((p - p0).norm() < 1e-12 * p_scale, "momentum {p:?} vs {p0:?}");
+    assert!((l - l0).norm() < 1e-12 * l_scale, "angular momentum {l:?} vs {l0:?} (scale {l_scale:e})");
+    // And the collisions did something: spin was traded for orbital angular momentum.
+    let spin = |w: &World| w.bodies.angular_momentum.iter().sum::<Vec3>();
+    let moved = (spin(&w) - spin(&dumbbell_gas(17))).norm();
+    assert!(touching > 300 && moved > 1e-4 * l_scale, "{touching} contacts seen, {moved:e} of spin exchanged");
+}
+
+#[test]
+fn clumps_in_many_blocks_give_the_same_bits_on_one_and_two_threads() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut w = dumbbell_gas(23);
+            w.run_until(3e-3, |_| false);
+            (w.bodies.position.clone(), w.bodies.angular_momentum.clone())
+        })
+    };
+    let (x1, l1) = run(1);
+    let (x2, l2) = run(2);
+    assert!(same_bits(&x1, &x2) && same_bits(&l1, &l2), "1 and 2 threads differ");
+}

@@ -226,6 +226,9 @@ pub fn run_scenario(
             });
         }
     }
+    if probes.iter().any(|p| matches!(p, Probe::Contact { .. })) {
+        world.record_contacts(true);
+    }
     std::fs::create_dir_all(out_dir).map_err(io_err(out_dir))?;
     let series_path = out_dir.join("series.csv");
     let file = std::fs::File::create(&series_path).map_err(io_err(&series_path))?;

@@ -116,7 +116,8 @@ impl<W: Write> SeriesWriter<W> {
         }
         let b = &world.bodies;
         let contacts = if probes.iter().any(|p| matches!(p, Probe::Contact { .. })) {
-            world.sphere_contacts()
+            // `run` turns recording on when a contact probe is asked for.
+            world.sphere_contacts().unwrap_or_default()
         } else {
             Vec::new()
         };

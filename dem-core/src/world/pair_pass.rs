@@ -1,0 +1,146 @@
+//! The pair pass: the contact force of every listed sphere pair, summed block by block.
+//!
+//! Spheres come in blocks of consecutive indices ([`crate::neighbor::block_size`]). One task per
+//! block evaluates the pairs whose first sphere is in it, in list order, and adds each force to
+//! both spheres' sums when the second sphere is in the block too. A pair that straddles two
+//! blocks adds to its first sphere here and leaves a [`PairOut`] record for its second, which the
+//! body gather reads. Most pairs are inside one block (spheres are sorted along a space-filling
+//! curve), so most forces go straight into sums that stay in a core's cache. Before this pass
+//! every pair wrote a 64-byte record that both ends then read back, and on 80,000 spheres that
+//! stream through main memory was what bound a step. Each sphere's sum is in a fixed order: its
+//! in-block pairs in list order, then, in the gather, its straddling pairs in list order. That
+//! order depends on the sphere count alone, so 1 and 2 threads give the same bits.
+
+use super::{PairOut, SphereKin};
+use crate::contact::{ContactInput, PairConstants, contact_force};
+use crate::math::Vec3;
+use crate::neighbor::NeighborList;
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// One sphere's sphere–sphere contact sums this step: a cache line, in the block that owns it.
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(align(64))]
+pub(super) struct SphereSum {
+    /// Sum of the contact forces on the sphere, N.
+    pub force: Vec3,
+    /// Sum of their torques about the sphere's centre, N·m.
+    pub torque: Vec3,
+    /// Sum of the rolling-friction torque magnitudes μr·|F_n|·R, N·m, with R the distance from
+    /// the body's centre of mass to each contact point (EDEM's type A).
+    pub roll: f64,
+}
+
+/// The distance from a body's centre of mass to a contact point: `lever` along the unit `toward`
+/// from a sphere whose centre is `offset` from the centre of mass (exactly `lever` for a plain
+/// sphere, without a square root).
+#[inline]
+pub(super) fn arm_length(offset: &Vec3, toward: &Vec3, lever: f64) -> f64 {
+    if *offset == Vec3::zeros() { lever } else { (offset + toward * lever).norm() }
+}
+
+/// What the pass reads.
+pub(super) struct PairPass<'a> {
+    /// Each sphere's state, packed.
+    pub kin: &'a [SphereKin],
+    /// Pair constants, n×n by material.
+    pub constants: &'a [Option<PairConstants>],
+    /// Number of materials.
+    pub nmat: usize,
+    /// Time step, s.
+    pub dt: f64,
+    /// Overlap, as a fraction of the smaller radius, that raises `alarm`.
+    pub limit: f64,
+    /// Raised when a pair overlaps beyond `limit`.
+    pub alarm: &'a AtomicBool,
+    /// Write the record of every touching pair, not only of the straddling ones (for outputs that
+    /// report contact forces).
+    pub record_all: bool,
+}
+
+impl PairPass<'_> {
+    /// Evaluates every listed pair, updating its contact state, into `sums` (one per sphere) and,
+    /// for straddling pairs (all touching pairs with `record_all`), `out` and `touch`.
+    pub fn run(&self, nl: &mut NeighborList, out: &mut Vec<PairOut>, touch: &mut Vec<bool>, sums: &mut Vec<SphereSum>) {
+        let n = self.kin.len();
+        out.resize(nl.pairs.len(), PairOut::default());
+        touch.resize(nl.pairs.len(), false);
+        sums.resize(n, SphereSum::default());
+        let NeighborList { pairs, state, block, block_pairs, .. } = nl;
+        let block = *block;
+        // Each block's pairs, states, records and sums: disjoint pieces, one task each.
+        let (mut st, mut o, mut t, mut su) = (&mut state[..], &mut out[..], &mut touch[..], &mut sums[..]);
+        let mut tasks = Vec::with_capacity(block_pairs.len());
+        for b in 0..block_pairs.len().saturating_sub(1) {
+            let range = block_pairs[b] as usize..block_pairs[b + 1] as usize;
+            let len = range.len();
+            let (st_b, st_r) = std::mem::take(&mut st).split_at_mut(len);
+            let (o_b, o_r) = std::mem::take(&mut o).split_at_mut(len);
+            let (t_b, t_r) = std::mem::take(&mut t).split_at_mut(len);
+            let spheres = block.min(su.len());
+            let (su_b, su_r) = std::mem::take(&mut su).split_at_mut(spheres);
+            (st, o, t, su) = (st_r, o_r, t_r, su_r);
+            tasks.push((b * block, &pairs[range], st_b, o_b, t_b, su_b));
+        }
+        tasks.into_par_iter().for_each(|(base, pairs, states, outs, touches, sums)| {
+            sums.fill(SphereSum::default());
+            let end = base + sums.len();
+            for (((p, st), rec), touched) in pairs.iter().zip(states).zip(outs).zip(touches) {
+                *touched = false;
+                let (i, j) = (p[0] as usize, p[1] as usize);
+                let (ki, kj) = (&self.kin[i], &self.kin[j]);
+                let d = ki.position - kj.position;
+                let (ri, rj) = (ki.radius, kj.radius);
+                let dist2 = d.norm_squared();
+                if !st.formed() && dist2 >= (ri + rj) * (ri + rj) {
+                    continue;
+                }
+                let Some(c) = &self.constants[ki.material as usize * self.nmat + kj.material as usize] else {
+                    continue;
+                };
+                let dist = dist2.sqrt();
+                let overlap = ri + rj - dist;
+                if overlap > self.limit * ri.min(rj) {
+                    self.alarm.store(true, Ordering::Relaxed);
+                }
+                // From the second sphere to the first.
+                let n = if dist > 0.0 { d * (1.0 / dist) } else { Vec3::z() };
+                // Each centre's distance to the contact point, along ∓n.
+                let (li, lj) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
+                // Arms from the bodies' centres of mass to the contact point.
+                let ai = ki.offset - n * li;
+                let aj = kj.offset + n * lj;
+                let vi = ki.velocity + ki.angular_velocity.cross(&ai);
+                let vj = kj.velocity + kj.angular_velocity.cross(&aj);
+                let (mi, mj) = (ki.mass, kj.mass);
+                let inp = ContactInput {
+                    overlap,
+                    normal: n,
+                    relative_velocity: vi - vj,
+                    r_star: ri * rj / (ri + rj),
+                    m_star: mi * mj / (mi + mj),
+                    dt: self.dt,
+                };
+                let Some(f) = contact_force(c, &inp, st) else { continue };
+                let roll = c.rolling_friction * f.elastic_normal_force.abs();
+                // Torque about each centre: (∓n·l) × (±F) = −l·(n × F) for both ends.
+                let nf = n.cross(&f.force);
+                let si = &mut sums[i - base];
+                si.force += f.force;
+                si.torque -= nf * li;
+                si.roll += roll * arm_length(&ki.offset, &-n, li);
+                let inside = j < end;
+                if inside {
+                    let sj = &mut sums[j - base];
+                    sj.force -= f.force;
+                    sj.torque -= nf * lj;
+                    sj.roll += roll * arm_length(&kj.offset, &n, lj);
+                }
+                if !inside || self.record_all {
+                    *touched = true;
+                    *rec = PairOut { force: f.force, normal: n, overlap, roll };
+                }
+            }
+        });
+    }
+}
