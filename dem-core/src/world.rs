@@ -761,7 +761,7 @@ impl World {
         if self.step == 0 {
             self.pair_out.clear();
             self.pair_touch.clear();
-            self.compute_forces(None);
+            self.compute_forces(None, None);
         }
         Ok(())
     }
@@ -799,14 +799,26 @@ impl World {
                 nl.moved_too_far(k, x)
             })
             .reduce(|| false, |a, c| a || c);
-        moved || nl.builds == 0 || s.position.len() != nl.cross_start.len().saturating_sub(1)
+        self.needs_build(moved)
+    }
+
+    /// Whether the neighbour list must be built now, given whether some sphere has moved more than
+    /// half the skin since the last build.
+    fn needs_build(&self, moved: bool) -> bool {
+        let nl = &self.neighbors;
+        moved || nl.builds == 0 || self.spheres.position.len() != nl.cross_start.len().saturating_sub(1)
     }
 
     /// Contact forces of the current configuration into body force, torque and rolling torque;
     /// with `kick = Some(h)`, each body then gets the closing half kick of the step by `h` in the
     /// same pass (its forces are final once its gather is done).
-    fn compute_forces(&mut self, kick: Option<f64>) {
-        let rebuilt = self.update_sphere_positions();
+    /// `placed` is `Some(moved)` when the spheres were already placed at their bodies' poses this
+    /// step ([`World::kick_drift_place`]); `None` places them first.
+    fn compute_forces(&mut self, kick: Option<f64>, placed: Option<bool>) {
+        let rebuilt = match placed {
+            Some(moved) => self.needs_build(moved),
+            None => self.update_sphere_positions(),
+        };
         if rebuilt {
             if self.delete_lost() {
                 self.update_sphere_positions();
@@ -1001,37 +1013,78 @@ impl World {
     }
 
     /// The opening half kick of a step (velocities and angular momenta by `h` times the current
-    /// forces, see [`half_kick`]) and the drift of positions and orientations by `dt` at the new
-    /// velocities, in one pass over the bodies.
-    fn kick_and_drift(&mut self, h: f64, dt: f64) {
+    /// forces, see [`half_kick`]), the drift of positions and orientations by `dt` at the new
+    /// velocities, and the placing of each body's spheres at its new pose, in one pass over the
+    /// bodies: their state is read once a step here instead of twice (the pair pass's packed
+    /// records are filled while it is in registers). True when some sphere has moved more than
+    /// half the skin since the last list build.
+    fn kick_drift_place(&mut self, h: f64, dt: f64) -> bool {
         let alarm = &self.alarm;
+        let nl = &self.neighbors;
+        let bs = &self.body_spheres;
+        let sp = &mut self.spheres;
+        let (sbody, offset, radius, material) = (&sp.body, &sp.offset, &sp.radius, &sp.material);
+        debug_assert!(sbody.len() == sp.position.len());
+        self.kin.resize(sp.position.len(), SphereKin::default());
         let b = &mut self.bodies;
-        (
-            b.velocity.par_iter_mut(),
-            b.angular_momentum.par_iter_mut(),
-            b.angular_velocity.par_iter_mut(),
-            b.orientation.par_iter_mut(),
-            b.position.par_iter_mut(),
-            b.force.par_iter(),
-            b.torque.par_iter(),
-            b.rolling_torque.par_iter(),
-            b.mass.par_iter(),
-            b.inertia.par_iter(),
-        )
-            .into_par_iter()
-            .for_each(|(v, l, w, q, x, f, t, roll, m, inertia)| {
-                if !half_kick(h, v, l, w, q, f, t, *roll, *m, inertia) {
-                    alarm.store(true, Ordering::Relaxed);
+        let n = b.len();
+        // Each chunk of bodies with its spheres (contiguous, as the bodies are).
+        let mut spheres = Vec::with_capacity(n.div_ceil(BODY_CHUNK));
+        let (mut xs, mut ks) = (&mut sp.position[..], &mut self.kin[..]);
+        for c in 0..n.div_ceil(BODY_CHUNK) {
+            let (lo, hi) = (bs[c * BODY_CHUNK] as usize, bs[((c + 1) * BODY_CHUNK).min(n)] as usize);
+            let (x_c, x_r) = std::mem::take(&mut xs).split_at_mut(hi - lo);
+            let (k_c, k_r) = std::mem::take(&mut ks).split_at_mut(hi - lo);
+            (xs, ks) = (x_r, k_r);
+            spheres.push((lo, x_c, k_c));
+        }
+        let (force, torque, roll, mass, inertia) = (&b.force, &b.torque, &b.rolling_torque, &b.mass, &b.inertia);
+        b.velocity
+            .par_chunks_mut(BODY_CHUNK)
+            .zip(b.angular_momentum.par_chunks_mut(BODY_CHUNK))
+            .zip(b.angular_velocity.par_chunks_mut(BODY_CHUNK))
+            .zip(b.orientation.par_chunks_mut(BODY_CHUNK))
+            .zip(b.position.par_chunks_mut(BODY_CHUNK))
+            .zip(spheres.into_par_iter())
+            .enumerate()
+            .map(|(c, (((((vs, ls), ws), qs), xs), (lo, sx, sk)))| {
+                let mut moved = false;
+                for k in 0..vs.len() {
+                    let bi = c * BODY_CHUNK + k;
+                    let (v, l, w, q, x) = (&mut vs[k], &mut ls[k], &mut ws[k], &mut qs[k], &mut xs[k]);
+                    let (m, inertia) = (mass[bi], &inertia[bi]);
+                    if !half_kick(h, v, l, w, q, &force[bi], &torque[bi], roll[bi], m, inertia) {
+                        alarm.store(true, Ordering::Relaxed);
+                    }
+                    *x += *v * dt;
+                    // q̇ = ½(0, ω)⊗q, one step and renormalised: no trigonometry per body and step.
+                    let hq = 0.5 * dt;
+                    let qi = q.into_inner();
+                    let dq = nalgebra::Quaternion::new(0.0, w.x * hq, w.y * hq, w.z * hq) * qi;
+                    let qn = qi + dq;
+                    *q = Quat::new_unchecked(qn * (1.0 / qn.norm()));
+                    *w = Bodies::omega_from_momentum(q, inertia, l);
+                    for s in bs[bi] as usize..bs[bi + 1] as usize {
+                        debug_assert_eq!(sbody[s] as usize, bi);
+                        let arm =
+                            if offset[s] == Vec3::zeros() { Vec3::zeros() } else { q.transform_vector(&offset[s]) };
+                        let p = *x + arm;
+                        sx[s - lo] = p;
+                        sk[s - lo] = SphereKin {
+                            position: p,
+                            radius: radius[s],
+                            velocity: *v,
+                            mass: m,
+                            angular_velocity: *w,
+                            material: u32::from(material[s]),
+                            offset: arm,
+                        };
+                        moved |= nl.moved_too_far(s, &p);
+                    }
                 }
-                *x += *v * dt;
-                // q̇ = ½(0, ω)⊗q, one step and renormalised: no trigonometry per body and step.
-                let hq = 0.5 * dt;
-                let qi = q.into_inner();
-                let dq = nalgebra::Quaternion::new(0.0, w.x * hq, w.y * hq, w.z * hq) * qi;
-                let qn = qi + dq;
-                *q = Quat::new_unchecked(qn * (1.0 / qn.norm()));
-                *w = Bodies::omega_from_momentum(q, inertia, l);
-            });
+                moved
+            })
+            .reduce(|| false, |a, c| a || c)
     }
 
     /// The first body whose state is not finite, or whose spheres overlap by more than half the
@@ -1088,10 +1141,10 @@ impl World {
             })?;
         }
         let dt = self.time_step();
-        self.kick_and_drift(0.5 * dt, dt);
+        let moved = self.kick_drift_place(0.5 * dt, dt);
         self.time += dt;
         self.step += 1;
-        self.compute_forces(Some(0.5 * dt));
+        self.compute_forces(Some(0.5 * dt), Some(moved));
         match self.divergence() {
             Some((particle, reason)) => Err(RunOutcome::Diverged { at_step: self.step, particle, reason }),
             None => Ok(()),
