@@ -84,6 +84,35 @@ struct SphereKin {
     offset: Vec3,
 }
 
+impl SphereKin {
+    /// The record of a sphere at body-frame `offset` from the centre of mass of a body at `centre`
+    /// with orientation `q`, moving at `velocity` and `angular_velocity` (a plain sphere, offset
+    /// zero, takes no rotation).
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    fn placed(
+        q: &Quat,
+        centre: &Vec3,
+        velocity: &Vec3,
+        mass: f64,
+        angular_velocity: &Vec3,
+        offset: &Vec3,
+        radius: f64,
+        material: u16,
+    ) -> Self {
+        let arm = if *offset == Vec3::zeros() { Vec3::zeros() } else { q.transform_vector(offset) };
+        SphereKin {
+            position: centre + arm,
+            radius,
+            velocity: *velocity,
+            mass,
+            angular_velocity: *angular_velocity,
+            material: u32::from(material),
+            offset: arm,
+        }
+    }
+}
+
 /// A wall force contribution of one sphere.
 #[derive(Debug, Clone, Copy)]
 struct WallPush {
@@ -781,21 +810,18 @@ impl World {
             .enumerate()
             .map(|(k, (x, kin))| {
                 let bi = body[k] as usize;
-                let arm = if offset[k] == Vec3::zeros() {
-                    Vec3::zeros()
-                } else {
-                    b.orientation[bi].transform_vector(&offset[k])
-                };
-                *x = b.position[bi] + arm;
-                *kin = SphereKin {
-                    position: *x,
-                    radius: radius[k],
-                    velocity: b.velocity[bi],
-                    mass: b.mass[bi],
-                    angular_velocity: b.angular_velocity[bi],
-                    material: u32::from(material[k]),
-                    offset: arm,
-                };
+                let (q, c) = (&b.orientation[bi], &b.position[bi]);
+                *kin = SphereKin::placed(
+                    q,
+                    c,
+                    &b.velocity[bi],
+                    b.mass[bi],
+                    &b.angular_velocity[bi],
+                    &offset[k],
+                    radius[k],
+                    material[k],
+                );
+                *x = kin.position;
                 nl.moved_too_far(k, x)
             })
             .reduce(|| false, |a, c| a || c);
@@ -1066,20 +1092,10 @@ impl World {
                     *w = Bodies::omega_from_momentum(q, inertia, l);
                     for s in bs[bi] as usize..bs[bi + 1] as usize {
                         debug_assert_eq!(sbody[s] as usize, bi);
-                        let arm =
-                            if offset[s] == Vec3::zeros() { Vec3::zeros() } else { q.transform_vector(&offset[s]) };
-                        let p = *x + arm;
-                        sx[s - lo] = p;
-                        sk[s - lo] = SphereKin {
-                            position: p,
-                            radius: radius[s],
-                            velocity: *v,
-                            mass: m,
-                            angular_velocity: *w,
-                            material: u32::from(material[s]),
-                            offset: arm,
-                        };
-                        moved |= nl.moved_too_far(s, &p);
+                        let kin = SphereKin::placed(q, x, v, m, w, &offset[s], radius[s], material[s]);
+                        sx[s - lo] = kin.position;
+                        moved |= nl.moved_too_far(s, &kin.position);
+                        sk[s - lo] = kin;
                     }
                 }
                 moved
