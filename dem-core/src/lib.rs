@@ -26,4 +26,4 @@ pub mod world;
 pub use error::{DemError, Result};
 pub use material::{Material, MaterialTable, PairParams};
 pub use outcome::RunOutcome;
-pub use world::{SphereContact, World};
+pub use world::{PhaseTimes, SphereContact, World};

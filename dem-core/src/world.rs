@@ -7,6 +7,7 @@
 //! bit-identical states.
 
 mod pair_pass;
+mod phase_times;
 
 use crate::contact::{ContactInput, ContactState, PairConstants, contact_force, rolling};
 use crate::domain::Domain;
@@ -19,8 +20,10 @@ use crate::particle::{Bodies, Spheres};
 use crate::timestep::{DEFAULT_FRACTION, rayleigh};
 use crate::wall::{FarMarks, Pose, Wall};
 use pair_pass::{PairPass, SphereSum, arm_length};
+pub use phase_times::PhaseTimes;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
 
 /// Verlet skin as a fraction of the smallest sphere radius. A wider skin means fewer list builds
 /// and more listed pairs that are not touching; a quarter radius balances the two for packed beds
@@ -167,6 +170,8 @@ pub struct World {
     pair_touch: Vec<bool>,
     /// Each sphere's sums of its pair forces this step.
     sphere_sum: Vec<SphereSum>,
+    /// Wall-clock time per phase of the steps so far.
+    times: PhaseTimes,
     /// Keep every touching pair's force for [`World::sphere_contacts`].
     record_contacts: bool,
     /// Whether the last pair pass kept them.
@@ -259,6 +264,7 @@ impl Clone for World {
             pair_out: self.pair_out.clone(),
             pair_touch: self.pair_touch.clone(),
             sphere_sum: self.sphere_sum.clone(),
+            times: self.times,
             record_contacts: self.record_contacts,
             contacts_recorded: self.contacts_recorded,
             kin: self.kin.clone(),
@@ -296,6 +302,7 @@ impl World {
             pair_out: Vec::new(),
             pair_touch: Vec::new(),
             sphere_sum: Vec::new(),
+            times: PhaseTimes::default(),
             record_contacts: false,
             contacts_recorded: false,
             kin: Vec::new(),
@@ -580,6 +587,12 @@ impl World {
         Ok(new_body)
     }
 
+    /// Wall-clock time per phase of the steps so far (with the force evaluation that prepares the
+    /// first step); [`PhaseTimes::since`] gives that of a stretch of steps.
+    pub fn phase_times(&self) -> PhaseTimes {
+        self.times
+    }
+
     /// Sets a body's angular velocity (world frame), rad/s.
     pub fn set_angular_velocity(&mut self, body: usize, w: Vec3) {
         let b = &mut self.bodies;
@@ -841,6 +854,7 @@ impl World {
     /// `placed` is `Some(moved)` when the spheres were already placed at their bodies' poses this
     /// step ([`World::kick_drift_place`]); `None` places them first.
     fn compute_forces(&mut self, kick: Option<f64>, placed: Option<bool>) {
+        let mut t0 = Instant::now();
         let rebuilt = match placed {
             Some(moved) => self.needs_build(moved),
             None => self.update_sphere_positions(),
@@ -850,6 +864,7 @@ impl World {
                 self.update_sphere_positions();
             }
             self.neighbors.rebuild(&self.spheres.position, &self.spheres.radius, &self.spheres.body);
+            t0 = PhaseTimes::lap(&mut self.times.neighbor, t0);
         }
         let poses: Vec<Pose> = self.walls.iter().map(|w| w.motion.pose(self.time)).collect();
         let placed: Vec<crate::wall::Placed> = self.walls.iter().zip(&poses).map(|(w, p)| w.shape.placed(p)).collect();
@@ -862,6 +877,7 @@ impl World {
             &placed,
             &self.wall_range,
         );
+        t0 = PhaseTimes::lap(&mut self.times.other, t0);
         let dt = self.time_step();
         let nmat = self.materials.len();
         PairPass {
@@ -875,6 +891,7 @@ impl World {
         }
         .run(&mut self.neighbors, &mut self.pair_out, &mut self.pair_touch, &mut self.sphere_sum);
         self.contacts_recorded = self.record_contacts;
+        t0 = PhaseTimes::lap(&mut self.times.pairs, t0);
         let (spheres, constants, kin, sums) = (&self.spheres, &self.constants, &self.kin, &self.sphere_sum);
 
         let walls = &self.walls;
@@ -1026,6 +1043,7 @@ impl World {
                 }
             });
 
+        t0 = PhaseTimes::lap(&mut self.times.bodies, t0);
         self.wall_force.iter_mut().for_each(|f| *f = Vec3::zeros());
         self.wall_torque.iter_mut().for_each(|t| *t = Vec3::zeros());
         for push in &self.wall_push {
@@ -1036,6 +1054,7 @@ impl World {
                 self.wall_torque[w] -= (p.point - pivot).cross(&p.force);
             }
         }
+        PhaseTimes::lap(&mut self.times.other, t0);
     }
 
     /// The opening half kick of a step (velocities and angular momenta by `h` times the current
@@ -1157,11 +1176,16 @@ impl World {
             })?;
         }
         let dt = self.time_step();
+        let t0 = Instant::now();
         let moved = self.kick_drift_place(0.5 * dt, dt);
+        PhaseTimes::lap(&mut self.times.integrate, t0);
         self.time += dt;
         self.step += 1;
         self.compute_forces(Some(0.5 * dt), Some(moved));
-        match self.divergence() {
+        let t0 = Instant::now();
+        let diverged = self.divergence();
+        PhaseTimes::lap(&mut self.times.other, t0);
+        match diverged {
             Some((particle, reason)) => Err(RunOutcome::Diverged { at_step: self.step, particle, reason }),
             None => Ok(()),
         }

@@ -713,3 +713,24 @@ fn clumps_in_many_blocks_give_the_same_bits_on_one_and_two_threads() {
     let (x2, l2) = run(2);
     assert!(same_bits(&x1, &x2) && same_bits(&l1, &l2), "1 and 2 threads differ");
 }
+
+#[test]
+fn phase_times_cover_every_phase_and_add_up_to_no_more_than_the_stepping_time() {
+    // A gas in a closed box: list builds, touching pairs and wall contacts, all in 3000 steps.
+    let mut w = gas(11, 0.5, 0.5, true);
+    w.validate().unwrap();
+    let before = w.phase_times();
+    let clock = std::time::Instant::now();
+    for _ in 0..3000 {
+        w.step().unwrap();
+    }
+    let elapsed = clock.elapsed().as_secs_f64();
+    let t = w.phase_times().since(&before);
+    assert!(w.neighbor_builds() > 1, "the gas must rebuild its list at least once");
+    for (name, s) in t.phases() {
+        assert!(s > 0.0, "phase {name} took no time: {t:?}");
+    }
+    assert!(t.total() <= elapsed, "phases {} s > stepping {elapsed} s", t.total());
+    // The clock reads between phases are all of what is left out.
+    assert!(t.total() > 0.5 * elapsed, "phases {} s of stepping {elapsed} s", t.total());
+}

@@ -50,6 +50,9 @@ struct Row {
     #[serde(default)]
     pairs_end: usize,
     neighbor_builds: u64,
+    /// Seconds per phase of the step over the settle and lift, in step order.
+    #[serde(default)]
+    phases: Vec<(String, f64)>,
     outcome: String,
 }
 
@@ -100,8 +103,10 @@ fn measure(n: usize, threads: usize, args: &BenchArgs) -> Result<Row> {
             }
             t.elapsed().as_secs_f64()
         };
+        let before = w.phase_times();
         let settle_s = run(s1, &mut w);
         let lift_s = run(s2, &mut w);
+        let phases = w.phase_times().since(&before).phases().map(|(name, s)| (name.to_string(), s)).to_vec();
         let np = n as f64;
         Ok(Row {
             n,
@@ -117,6 +122,7 @@ fn measure(n: usize, threads: usize, args: &BenchArgs) -> Result<Row> {
             contacts_end: w.contact_count(),
             pairs_end: w.listed_pairs(),
             neighbor_builds: w.neighbor_builds(),
+            phases,
             outcome,
         })
     })
@@ -165,6 +171,17 @@ pub fn run(args: BenchArgs) -> Result<()> {
             );
             rows.push(row);
         }
+    }
+    // Where the time went, as LAMMPS prints it after a run: each phase's share of the loop.
+    println!("\ntime per phase, % of the settle and lift loops (as LAMMPS' Pair/Neigh/Modify/Other)");
+    if let Some(first) = rows.first() {
+        let names: Vec<&str> = first.phases.iter().map(|(n, _)| n.as_str()).collect();
+        println!("{:>7} {:>7} {}", "N", "threads", names.iter().map(|n| format!("{n:>10}")).collect::<String>());
+    }
+    for r in &rows {
+        let loop_s = r.settle_s + r.lift_s;
+        let shares: String = r.phases.iter().map(|(_, s)| format!("{:>10.1}", 100.0 * s / loop_s)).collect();
+        println!("{:>7} {:>7} {shares}", r.n, r.threads);
     }
     if let Some(path) = &args.csv {
         let mut w = csv::Writer::from_path(path)?;
