@@ -18,6 +18,7 @@ pub mod neighbor;
 pub mod outcome;
 pub mod output;
 pub mod particle;
+mod prefetch;
 pub mod scenario;
 pub mod timestep;
 pub mod wall;

@@ -15,8 +15,14 @@ use super::{PairOut, SphereKin};
 use crate::contact::{ContactInput, PairConstants, contact_force};
 use crate::math::Vec3;
 use crate::neighbor::NeighborList;
+use crate::prefetch::prefetch;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
+
+/// How many pairs ahead the pass asks for the second sphere's record: enough to cover a load from
+/// main memory behind the force of the pairs in between, few enough that the line is still in
+/// the first-level cache when its pair comes.
+const PREFETCH_AHEAD: usize = 8;
 
 /// One sphere's sphere–sphere contact sums this step: a cache line, in the block that owns it.
 #[derive(Debug, Clone, Copy, Default)]
@@ -85,7 +91,11 @@ impl PairPass<'_> {
         tasks.into_par_iter().for_each(|(base, pairs, states, outs, touches, sums)| {
             sums.fill(SphereSum::default());
             let end = base + sums.len();
-            for (((p, st), rec), touched) in pairs.iter().zip(states).zip(outs).zip(touches) {
+            for (k, (((p, st), rec), touched)) in pairs.iter().zip(states).zip(outs).zip(touches).enumerate() {
+                if let Some(ahead) = pairs.get(k + PREFETCH_AHEAD) {
+                    // Its first line (centre, radius): all a pair that is not touching reads.
+                    prefetch(&self.kin[ahead[1] as usize]);
+                }
                 *touched = false;
                 let (i, j) = (p[0] as usize, p[1] as usize);
                 let (ki, kj) = (&self.kin[i], &self.kin[j]);
