@@ -110,19 +110,24 @@ impl NeighborList {
     pub fn rebuild(&mut self, positions: &[Vec3], radius: &[f64], body: &[u32]) {
         let n = positions.len();
         self.builds += 1;
-        self.reference = positions.to_vec();
-        let mut new_pairs: Vec<[u32; 2]> = Vec::new();
+        self.reference.clear();
+        self.reference.par_extend(positions.par_iter().copied());
+        let (mut new_pairs, mut new_state) = (Vec::new(), Vec::new());
         if n > 1 {
             let grid = Grid::new(positions, radius, self.skin);
             let skin = self.skin;
+            let (old_pairs, old_state) = (&self.pairs, &self.state);
             // Spheres in chunks: one allocation per chunk, not per sphere, and each chunk's pairs
-            // come out sorted, so concatenating the chunks in order gives the sorted list.
-            let chunks: Vec<Vec<[u32; 2]>> = (0..n.div_ceil(BUILD_CHUNK))
+            // come out sorted, so concatenating the chunks in order gives the sorted list. Each
+            // chunk also carries the contact state over from the old list's pairs of the same
+            // first spheres, by merging the two sorted runs.
+            let chunks: Vec<(Vec<[u32; 2]>, Vec<ContactState>)> = (0..n.div_ceil(BUILD_CHUNK))
                 .into_par_iter()
                 .map(|c| {
+                    let (lo, hi) = (c * BUILD_CHUNK, ((c + 1) * BUILD_CHUNK).min(n));
                     let mut out = Vec::new();
                     let mut js: Vec<u32> = Vec::new();
-                    for i in c * BUILD_CHUNK..((c + 1) * BUILD_CHUNK).min(n) {
+                    for i in lo..hi {
                         js.clear();
                         let (pi, ri, bi) = (positions[i], radius[i], body[i]);
                         grid.for_each_near(&pi, |j| {
@@ -136,26 +141,18 @@ impl NeighborList {
                         js.sort_unstable();
                         out.extend(js.iter().map(|&j| [i as u32, j]));
                     }
-                    out
+                    let from = old_pairs.partition_point(|p| (p[0] as usize) < lo);
+                    let to = old_pairs.partition_point(|p| (p[0] as usize) < hi);
+                    let states = carry_state(&old_pairs[from..to], &old_state[from..to], &out);
+                    (out, states)
                 })
                 .collect();
-            new_pairs.reserve(chunks.iter().map(Vec::len).sum());
-            for c in chunks {
-                new_pairs.extend_from_slice(&c);
-            }
-        }
-        // Carry contact state over by merging the sorted old and new lists.
-        let mut new_state = vec![ContactState::default(); new_pairs.len()];
-        let (mut a, mut b) = (0, 0);
-        while a < self.pairs.len() && b < new_pairs.len() {
-            match self.pairs[a].cmp(&new_pairs[b]) {
-                std::cmp::Ordering::Less => a += 1,
-                std::cmp::Ordering::Greater => b += 1,
-                std::cmp::Ordering::Equal => {
-                    new_state[b] = self.state[a];
-                    a += 1;
-                    b += 1;
-                }
+            let total = chunks.iter().map(|c| c.0.len()).sum();
+            new_pairs.reserve(total);
+            new_state.reserve(total);
+            for (p, st) in chunks {
+                new_pairs.extend_from_slice(&p);
+                new_state.extend_from_slice(&st);
             }
         }
         self.pairs = new_pairs;
@@ -185,6 +182,25 @@ impl NeighborList {
         self.cross_start = count;
         self.cross = cross;
     }
+}
+
+/// The contact state of each of `new` pairs: that of the same pair in `old` (both sorted, `state`
+/// beside `old`), or a fresh one.
+fn carry_state(old: &[[u32; 2]], state: &[ContactState], new: &[[u32; 2]]) -> Vec<ContactState> {
+    let mut out = vec![ContactState::default(); new.len()];
+    let (mut a, mut b) = (0, 0);
+    while a < old.len() && b < new.len() {
+        match old[a].cmp(&new[b]) {
+            std::cmp::Ordering::Less => a += 1,
+            std::cmp::Ordering::Greater => b += 1,
+            std::cmp::Ordering::Equal => {
+                out[b] = state[a];
+                a += 1;
+                b += 1;
+            }
+        }
+    }
+    out
 }
 
 /// A uniform grid of cells at least as wide as the largest interaction distance: dense (an array
@@ -237,7 +253,7 @@ impl Grid {
                 let c = [0, 1, 2].map(|k| c[k].min(dims[k] - 1));
                 (c[2] * dims[1] + c[1]) * dims[0] + c[0]
             };
-            let (start, items) = bucket(positions.iter().map(index).collect(), ncell);
+            let (start, items) = bucket(positions.par_iter().map(index).collect(), ncell);
             Cells::Dense { dims, start, items }
         } else {
             let mut keyed: Vec<(u64, u32)> =
