@@ -50,9 +50,18 @@ struct Row {
     #[serde(default)]
     pairs_end: usize,
     neighbor_builds: u64,
-    /// Seconds per phase of the step over the settle and lift, in step order.
+    /// Seconds per phase of the step over the settle and lift (see `dem_core::PhaseTimes`):
+    /// flat fields, so that a CSV row holds them.
     #[serde(default)]
-    phases: Vec<(String, f64)>,
+    integrate_s: f64,
+    #[serde(default)]
+    neighbor_s: f64,
+    #[serde(default)]
+    pairs_s: f64,
+    #[serde(default)]
+    bodies_s: f64,
+    #[serde(default)]
+    other_s: f64,
     outcome: String,
 }
 
@@ -106,7 +115,7 @@ fn measure(n: usize, threads: usize, args: &BenchArgs) -> Result<Row> {
         let before = w.phase_times();
         let settle_s = run(s1, &mut w);
         let lift_s = run(s2, &mut w);
-        let phases = w.phase_times().since(&before).phases().map(|(name, s)| (name.to_string(), s)).to_vec();
+        let phases = w.phase_times().since(&before);
         let np = n as f64;
         Ok(Row {
             n,
@@ -122,7 +131,11 @@ fn measure(n: usize, threads: usize, args: &BenchArgs) -> Result<Row> {
             contacts_end: w.contact_count(),
             pairs_end: w.listed_pairs(),
             neighbor_builds: w.neighbor_builds(),
-            phases,
+            integrate_s: phases.integrate,
+            neighbor_s: phases.neighbor,
+            pairs_s: phases.pairs,
+            bodies_s: phases.bodies,
+            other_s: phases.other,
             outcome,
         })
     })
@@ -174,14 +187,22 @@ pub fn run(args: BenchArgs) -> Result<()> {
     }
     // Where the time went, as LAMMPS prints it after a run: each phase's share of the loop.
     println!("\ntime per phase, % of the settle and lift loops (as LAMMPS' Pair/Neigh/Modify/Other)");
-    if let Some(first) = rows.first() {
-        let names: Vec<&str> = first.phases.iter().map(|(n, _)| n.as_str()).collect();
-        println!("{:>7} {:>7} {}", "N", "threads", names.iter().map(|n| format!("{n:>10}")).collect::<String>());
-    }
+    println!(
+        "{:>7} {:>7} {:>10} {:>10} {:>10} {:>10} {:>10}",
+        "N", "threads", "integrate", "neighbor", "pairs", "bodies", "other"
+    );
     for r in &rows {
-        let loop_s = r.settle_s + r.lift_s;
-        let shares: String = r.phases.iter().map(|(_, s)| format!("{:>10.1}", 100.0 * s / loop_s)).collect();
-        println!("{:>7} {:>7} {shares}", r.n, r.threads);
+        let share = |s: f64| 100.0 * s / (r.settle_s + r.lift_s);
+        println!(
+            "{:>7} {:>7} {:>10.1} {:>10.1} {:>10.1} {:>10.1} {:>10.1}",
+            r.n,
+            r.threads,
+            share(r.integrate_s),
+            share(r.neighbor_s),
+            share(r.pairs_s),
+            share(r.bodies_s),
+            share(r.other_s)
+        );
     }
     if let Some(path) = &args.csv {
         let mut w = csv::Writer::from_path(path)?;
