@@ -3,9 +3,10 @@
 
 use std::time::Instant;
 
-/// Seconds spent in each phase of [`super::World::step`] since the world was made (or the times
-/// were last reset). Reading the clock costs some 20 ns, five times a step: noise next to a step
-/// of even a hundred spheres.
+/// Seconds spent in each phase of [`super::World::step`] since the world was made (the force
+/// evaluation that prepares the first step included); [`PhaseTimes::since`] gives a stretch of
+/// steps. Reading the clock costs some 20 ns, about eight times a step: noise next to a step of
+/// even a hundred spheres.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PhaseTimes {
     /// The opening half kick, the drift and the placing of the spheres, s.
