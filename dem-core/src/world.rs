@@ -245,6 +245,18 @@ fn half_kick(
     (v.sum() + w.sum()).is_finite()
 }
 
+/// 1/√s for the squared norm `s` of a quaternion one drift away from unit length.
+///
+/// The drift adds ½dt·(0, ω)⊗q, which is orthogonal to q, so s = 1 + (½dt·|ω|)² and is within
+/// 10⁻⁶ of 1 for any spin a DEM step resolves. There one Newton step for 1/√s from 1, (3 − s)/2,
+/// is off by ⅜(s − 1)² ≤ 4·10⁻¹³, and since each step's error is squared by the next, the norm
+/// stays at 1 to rounding: a multiply and a subtraction per body and step in place of a square
+/// root and a division (measured: the opening pass is bound by such long-latency operations).
+#[inline]
+fn inverse_norm(s: f64) -> f64 {
+    if (s - 1.0).abs() < 1e-6 { 1.5 - 0.5 * s } else { 1.0 / s.sqrt() }
+}
+
 impl Clone for World {
     fn clone(&self) -> Self {
         World {
@@ -1107,8 +1119,12 @@ impl World {
                     let qi = q.into_inner();
                     let dq = nalgebra::Quaternion::new(0.0, w.x * hq, w.y * hq, w.z * hq) * qi;
                     let qn = qi + dq;
-                    *q = Quat::new_unchecked(qn * (1.0 / qn.norm()));
-                    *w = Bodies::omega_from_momentum(q, inertia, l);
+                    *q = Quat::new_unchecked(qn * inverse_norm(qn.norm_squared()));
+                    // An isotropic body's ω = L/I does not depend on its orientation: the kick
+                    // has already set it.
+                    if !(inertia.x == inertia.y && inertia.y == inertia.z) {
+                        *w = Bodies::omega_from_momentum(q, inertia, l);
+                    }
                     for s in bs[bi] as usize..bs[bi + 1] as usize {
                         debug_assert_eq!(sbody[s] as usize, bi);
                         let kin = SphereKin::placed(q, x, v, m, w, &offset[s], radius[s], material[s]);

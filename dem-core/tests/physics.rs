@@ -734,3 +734,38 @@ fn phase_times_cover_every_phase_and_add_up_to_no_more_than_the_stepping_time() 
     // The clock reads between phases are all of what is left out.
     assert!(t.total() > 0.5 * elapsed, "phases {} s of stepping {elapsed} s", t.total());
 }
+
+#[test]
+fn a_clump_spinning_freely_about_a_principal_axis_turns_at_its_spin_and_stays_unit() {
+    // A dumbbell spun about its axis of largest inertia (perpendicular to its length) turns at
+    // exactly ω; the orientation stays a unit quaternion over many steps of the cheap
+    // renormalisation (a drift in its length would stretch the clump) and the angular momentum
+    // is untouched.
+    use dem_core::clump::ClumpTemplate;
+    use dem_core::math::Quat;
+    let mut w = World::new(table(0.5, 0.5, 0.0, 0.0), Vec3::zeros());
+    let bell =
+        ClumpTemplate::new("dumbbell", vec![(Vec3::new(-0.6 * R, 0.0, 0.0), R), (Vec3::new(0.6 * R, 0.0, 0.0), R)])
+            .unwrap();
+    let b = w.add_clump(&bell, Vec3::zeros(), Quat::identity(), Vec3::zeros(), 0, 0).unwrap();
+    let spin = 300.0; // rad/s: 3·10⁻⁴ rad a step at the time step below
+    w.set_angular_velocity(b, Vec3::new(0.0, 0.0, spin));
+    let l0 = w.bodies.angular_momentum[b];
+    w.set_time_step(1e-6).unwrap();
+    let steps = 20_000;
+    for _ in 0..steps {
+        w.step().unwrap();
+    }
+    let q = w.bodies.orientation[b];
+    let t = steps as f64 * 1e-6;
+    // First-order drift with renormalisation turns by 2·atan(ω·dt/2) a step: ω·dt to 10⁻⁸.
+    let x = q.transform_vector(&Vec3::x());
+    let want = Vec3::new((spin * t).cos(), (spin * t).sin(), 0.0);
+    assert!((x - want).norm() < 1e-6, "the clump's axis is at {x:?}, want {want:?} ({} rad)", spin * t);
+    assert!((q.into_inner().norm() - 1.0).abs() < 1e-14, "|q| = {}", q.into_inner().norm());
+    assert!((w.bodies.angular_momentum[b] - l0).norm() < 1e-14 * l0.norm());
+    // Its spheres sit at 0.6 R from the centre along the turned axis.
+    let r = w.body_sphere_range(b);
+    let x = w.spheres.position[r.start];
+    assert!((x.norm() - 0.6 * R).abs() < 1e-15, "{x:?}");
+}
