@@ -200,7 +200,7 @@ pub struct World {
 /// Half a kick of one body: velocity and angular momentum by `h` times its force and torque, with
 /// rolling friction (magnitude `roll` along −ω̂) that may stop a spin but never reverse it. False
 /// when the new velocities are not finite.
-#[inline]
+#[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn half_kick(
     h: f64,
@@ -215,20 +215,34 @@ fn half_kick(
     inertia: &Vec3,
 ) -> bool {
     *v += f * (h / m);
-    let mut l_new = *l + t * h;
+    let l_new = *l + t * h;
     if inertia.x == inertia.y && inertia.y == inertia.z {
-        // Isotropic (every sphere): ω ∥ L, so the brake is a cap on L along ω̂ itself.
-        if roll > 0.0
-            && let Some(w_hat) = unit(w)
-        {
-            let along = l_new.dot(&w_hat).max(0.0);
-            let brake = roll * h;
-            l_new -= w_hat * brake.min(along);
-        }
-        *l = l_new;
-        *w = l_new * (1.0 / inertia.x);
-        return (v.sum() + w.sum()).is_finite();
+        half_kick_spin_isotropic(h, l_new, l, w, roll, inertia.x);
+    } else {
+        half_kick_spin(h, l_new, l, w, q, roll, inertia);
     }
+    (v.sum() + w.sum()).is_finite()
+}
+
+/// The spin half of [`half_kick`] for an isotropic body (every sphere): ω ∥ L, so the brake is a
+/// cap on L along ω̂ itself. Kept apart from the general case, and inlined, so that a sphere's kick
+/// compiles to straight-line code without the general case's spills.
+#[inline(always)]
+fn half_kick_spin_isotropic(h: f64, mut l_new: Vec3, l: &mut Vec3, w: &mut Vec3, roll: f64, inertia: f64) {
+    if roll > 0.0
+        && let Some(w_hat) = unit(w)
+    {
+        let along = l_new.dot(&w_hat).max(0.0);
+        let brake = roll * h;
+        l_new -= w_hat * brake.min(along);
+    }
+    *l = l_new;
+    *w = l_new * (1.0 / inertia);
+}
+
+/// The spin half of [`half_kick`] for a body with distinct principal moments.
+#[inline(never)]
+fn half_kick_spin(h: f64, mut l_new: Vec3, l: &mut Vec3, w: &mut Vec3, q: &Quat, roll: f64, inertia: &Vec3) {
     if roll > 0.0
         && let Some(w_hat) = unit(w)
     {
@@ -242,7 +256,6 @@ fn half_kick(
     }
     *l = l_new;
     *w = Bodies::omega_from_momentum(q, inertia, l);
-    (v.sum() + w.sum()).is_finite()
 }
 
 /// 1/√s for the squared norm `s` of a quaternion one drift away from unit length.
