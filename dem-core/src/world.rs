@@ -153,7 +153,9 @@ pub struct World {
     pub walls: Vec<Wall>,
     /// Wall contacts of each body's spheres.
     wall_contacts: Vec<Vec<WallContact>>,
-    /// Wall forces of each body this step, reduced into `wall_force` in body order.
+    /// Wall forces of each chunk of [`BODY_CHUNK`] bodies this step, in body order, reduced
+    /// into `wall_force` in chunk order. Per chunk, not per body: most bodies touch no wall, and
+    /// a list per body cost a pass over 24 bytes of every body to clear and to reduce.
     wall_push: Vec<Vec<WallPush>>,
     /// Force on each wall this step, N.
     pub wall_force: Vec<Vec3>,
@@ -435,7 +437,6 @@ impl World {
             s.position.push(position + orientation.transform_vector(offset));
         }
         self.wall_contacts.push(Vec::new());
-        self.wall_push.push(Vec::new());
         self.body_spheres.push(self.spheres.len() as u32);
         self.prepared = false;
         Ok(id)
@@ -526,7 +527,6 @@ impl World {
             self.body_spheres.push(self.spheres.len() as u32);
         }
         self.wall_contacts = vec![Vec::new(); n];
-        self.wall_push = vec![Vec::new(); n];
         self.neighbors = NeighborList::new(self.neighbors.skin);
         self.prepared = false;
         let mut new_index = vec![0; n];
@@ -579,7 +579,6 @@ impl World {
         retain(&mut b.torque, keep);
         retain(&mut b.rolling_torque, keep);
         retain(&mut self.wall_contacts, keep);
-        retain(&mut self.wall_push, keep);
         let mut new_sphere = vec![None; self.spheres.len()];
         let mut kept_spheres = 0u32;
         let mut starts = vec![0u32];
@@ -930,6 +929,7 @@ impl World {
         let alarm = &self.alarm;
         let bd = &mut self.bodies;
         let (bpos, bq, bmass, binertia) = (&bd.position, &bd.orientation, &bd.mass, &bd.inertia);
+        self.wall_push.resize(bd.force.len().div_ceil(BODY_CHUNK), Vec::new());
         // In chunks of bodies with a plain loop inside: zipping a dozen per-body iterators costs
         // more than the bookkeeping of a body without contacts.
         bd.force
@@ -937,20 +937,20 @@ impl World {
             .zip(bd.torque.par_chunks_mut(BODY_CHUNK))
             .zip(bd.rolling_torque.par_chunks_mut(BODY_CHUNK))
             .zip(self.wall_contacts.par_chunks_mut(BODY_CHUNK))
-            .zip(self.wall_push.par_chunks_mut(BODY_CHUNK))
+            .zip(self.wall_push.par_iter_mut())
             .zip(bd.velocity.par_chunks_mut(BODY_CHUNK))
             .zip(bd.angular_momentum.par_chunks_mut(BODY_CHUNK))
             .zip(bd.angular_velocity.par_chunks_mut(BODY_CHUNK))
             .enumerate()
-            .for_each(|(chunk, (((((((forces, torques), rolls), contacts_), pushes), vels), moms), omegas))| {
+            .for_each(|(chunk, (((((((forces, torques), rolls), contacts_), push), vels), moms), omegas))| {
+                push.clear();
                 for k in 0..forces.len() {
                     let b = chunk * BODY_CHUNK + k;
                     let (force, torque, roll) = (&mut forces[k], &mut torques[k], &mut rolls[k]);
-                    let (contacts, push) = (&mut contacts_[k], &mut pushes[k]);
+                    let contacts = &mut contacts_[k];
                     let (vel, mom, omega) = (&mut vels[k], &mut moms[k], &mut omegas[k]);
                     let (pos, q, mass, inertia) = (&bpos[b], &bq[b], &bmass[b], &binertia[b]);
                     let (mut f, mut t, mut r) = (g * *mass, Vec3::zeros(), 0.0);
-                    push.clear();
                     for c in contacts.iter_mut() {
                         c.seen = false;
                     }
@@ -1056,7 +1056,11 @@ impl World {
                             }
                         }
                     }
-                    contacts.retain(|c| c.seen && c.state.formed());
+                    // Only where there is something to drop: `retain` writes the length even of an
+                    // empty list, and so the line of every body's list would be written back.
+                    if !contacts.is_empty() {
+                        contacts.retain(|c| c.seen && c.state.formed());
+                    }
                     *force = f;
                     *torque = t;
                     *roll = r;
