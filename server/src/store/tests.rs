@@ -282,3 +282,32 @@ async fn a_campaign_shows_its_chosen_rank_once_an_optimum_is_stored() {
     store.set_optimum(c.id, &serde_json::json!({"solutions": []}), 2).await.unwrap();
     assert_eq!(store.campaign(c.id).await.unwrap().chosen_rank, Some(2));
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn writes_cancelled_at_any_point_leave_the_database_writable() {
+    // Clients give up on requests at any moment (a worker's timeout, a browser leaving a page),
+    // and the server drops the request's future wherever it is, `BEGIN` included. Whatever the
+    // moment, the database must stay writable: sqlx 0.8's SQLite `begin` could leave its
+    // connection inside a transaction that nothing ended, holding the write lock for good.
+    let (_dir, store) = temp_store().await;
+    let mut cancelled = 0;
+    for k in 0..400u64 {
+        // Cancel after 0–400 µs, while two other writers keep the lock busy.
+        let others: Vec<_> = (0..2)
+            .map(|_| {
+                let s = store.clone();
+                tokio::spawn(async move { s.create_campaign(spec(2)).await })
+            })
+            .collect();
+        let wait = Duration::from_micros((k * 7919) % 400);
+        if tokio::time::timeout(wait, store.create_campaign(spec(2))).await.is_err() {
+            cancelled += 1;
+        }
+        for o in others {
+            o.await.unwrap().unwrap_or_else(|e| panic!("round {k}: {e}"));
+        }
+    }
+    assert!(cancelled > 100, "most writes were cancelled somewhere: {cancelled} of 400");
+    let last = tokio::time::timeout(Duration::from_secs(10), store.create_campaign(spec(1))).await;
+    last.expect("a write got through within 10 s").expect("and succeeded");
+}
