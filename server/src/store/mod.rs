@@ -89,13 +89,15 @@ impl Store {
     /// A write transaction that holds the write lock from its first statement.
     ///
     /// The `BEGIN IMMEDIATE` runs in a task of its own, so that it is never cancelled halfway.
-    /// sqlx 0.8's SQLite `begin` is not cancel-safe: a future dropped while `BEGIN` waits for
-    /// the write lock leaves its connection inside a transaction that nothing ends. That happens
-    /// when a client gives up on a request (a worker's 30 s timeout, a browser leaving a page).
-    /// The connection then holds the write lock for good: every later write fails with
-    /// "database is locked", and a `begin` on that connection fails with "attempted to call
-    /// begin_with at non-zero transaction depth". In a task the `BEGIN` runs to its end. If
-    /// nobody is left to take the transaction, it is dropped and rolled back like any other.
+    /// sqlx 0.8's SQLite `begin` is not cancel-safe. After a custom `BEGIN` has run, it waits
+    /// for the connection again to check that a transaction is open, and only then makes the
+    /// `Transaction` whose drop rolls it back. A future dropped in between leaves its connection
+    /// inside a transaction that nothing ends. Requests are dropped so whenever a client gives
+    /// up (a worker's 30 s timeout, a browser leaving a page), and more often the longer writers
+    /// queue for the lock. The connection then holds the write lock for good: every later write
+    /// fails with "database is locked", and a `begin` on that connection fails with "attempted
+    /// to call begin_with at non-zero transaction depth". In a task the `BEGIN` runs to its end.
+    /// If nobody is left to take the transaction, it is dropped and rolled back like any other.
     async fn write(&self) -> Result<Transaction<'static, Sqlite>> {
         let pool = self.pool.clone();
         let begin = tokio::spawn(async move { pool.begin_with("BEGIN IMMEDIATE").await });
