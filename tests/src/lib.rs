@@ -1,6 +1,7 @@
 //! Helpers for the end-to-end tests in `tests/`: the real `demcal` binary, run as a user runs it.
 
 pub mod service;
+pub mod signal;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

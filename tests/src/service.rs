@@ -108,7 +108,7 @@ impl Worker {
 
     /// Sends SIGTERM and waits for the exit status.
     pub fn terminate(&mut self, within: Duration) -> Option<std::process::ExitStatus> {
-        let _ = Command::new("kill").args(["-TERM", &self.child.id().to_string()]).status();
+        crate::signal::terminate(&self.child);
         let t = Instant::now();
         while t.elapsed() < within {
             if let Ok(Some(s)) = self.child.try_wait() {

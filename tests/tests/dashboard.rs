@@ -59,7 +59,7 @@ impl Chromedriver {
 impl Drop for Chromedriver {
     fn drop(&mut self) {
         // The group's id is chromedriver's pid.
-        let _ = Command::new("kill").args(["-KILL", &format!("-{}", self.child.id())]).status();
+        demcal_tests::signal::kill_group(&self.child);
         let _ = self.child.kill();
         let _ = self.child.wait();
     }
