@@ -20,7 +20,7 @@ pub fn contact_radius(delta: f64, r_star: f64, e_star: f64, gamma: f64, warm: f6
     if gamma <= 0.0 {
         return (r_star * delta.max(0.0)).sqrt();
     }
-    let s = root_contact_radius(delta, r_star, adhesion_constant(e_star, gamma), warm.max(0.0).sqrt());
+    let s = solve_root(delta, 1.0 / r_star, adhesion_constant(e_star, gamma), warm.max(0.0).sqrt(), EXACT_TOLERANCE);
     s * s
 }
 
@@ -47,6 +47,23 @@ pub fn root_contact_radius(delta: f64, r_star: f64, c: f64, warm_root: f64) -> f
 /// was tried: fewer iterations, but each costs more, and the peer benchmark ran no faster.)
 #[inline]
 pub fn root_contact_radius_inv(delta: f64, inv_r: f64, c: f64, warm_root: f64) -> f64 {
+    solve_root(delta, inv_r, c, warm_root, STEP_TOLERANCE)
+}
+
+/// The relative error in √a that the contact law's solve stops at: 10⁻⁷, so 2·10⁻⁷ in a and
+/// about 10⁻⁶ in the force, far below what any material parameter is known to, and below the
+/// change of a per step of a moving contact, which the next step's solve starts from. A contact
+/// warm-started from the last step then mostly needs one Newton step instead of two or three
+/// (measured on the peer benchmark, 20,000 spheres on one thread: the pair pass 9 % faster than
+/// at 10⁻¹²). The error is not carried on: each step solves for its own overlap afresh.
+pub const STEP_TOLERANCE: f64 = 1e-7;
+
+/// The tolerance of [`contact_radius`], for analysis and tests: the law to rounding.
+const EXACT_TOLERANCE: f64 = 1e-12;
+
+/// Newton's method for s⁴/R − c·s − δ = 0 from `warm_root`, to a relative error `tol` in s.
+#[inline]
+fn solve_root(delta: f64, inv_r: f64, c: f64, warm_root: f64, tol: f64) -> f64 {
     let f = |s: f64| s * s * s * s * inv_r - c * s - delta;
     let df = |s: f64| 4.0 * s * s * s * inv_r - c;
     // An upper bound of the root: s⁴/R = δ + cs ≤ 2·max(δ, cs).
@@ -58,9 +75,8 @@ pub fn root_contact_radius_inv(delta: f64, inv_r: f64, c: f64, warm_root: f64) -
     let mut s = if ws > 0.0 && df(ws) > 0.0 { ws } else { cold() };
     // To the right of the root Newton's iterates decrease monotonically to it, quadratically: the
     // error left by a step is about f''/(2f')·step² with f'' = 12s²/R. The loop ends when that is
-    // below 1e-12·s (2e-12 in a and in the force): on the peer benchmark after two steps for
-    // nearly three contacts in four, three for the rest. Near the break-off point, where f' → 0,
-    // the estimate grows and more steps are taken.
+    // below tol·s. Near the break-off point, where f' → 0, the estimate grows and more steps are
+    // taken.
     for _ in 0..50 {
         let d = df(s);
         if d <= 0.0 {
@@ -68,7 +84,7 @@ pub fn root_contact_radius_inv(delta: f64, inv_r: f64, c: f64, warm_root: f64) -
         }
         let step = f(s) / d;
         s -= step;
-        if 6.0 * s * inv_r * step * step <= 1e-12 * d {
+        if 6.0 * s * inv_r * step * step <= tol * d {
             break;
         }
     }
@@ -128,6 +144,25 @@ mod tests {
             let warm = contact_radius(delta, R, E, G, a * 1.01);
             assert!((warm - a).abs() < 1e-9 * a);
         }
+    }
+
+    #[test]
+    fn the_contact_laws_solve_is_within_its_tolerance_of_the_exact_radius_from_any_warm_start() {
+        let dc = breakoff_overlap(R, E, G);
+        let c = adhesion_constant(E, G);
+        let mut worst: f64 = 0.0;
+        for frac in [-0.999, -0.9, -0.5, 0.0, 0.01, 0.3, 1.0, 10.0, 100.0, 1000.0] {
+            let delta = if frac < 0.0 { -frac * dc } else { frac * dc.abs() };
+            let exact = contact_radius(delta, R, E, G, 0.0).sqrt();
+            // Warm starts as the engine has them: the last step's √a, in single precision, a
+            // little to either side, and none at all.
+            for warm in [0.0, 0.9, 0.99, 0.999, 1.0, 1.001, 1.01, 1.1, 2.0] {
+                let s = root_contact_radius(delta, R, c, f64::from((exact * warm) as f32));
+                worst = worst.max((s - exact).abs() / exact);
+            }
+        }
+        assert!(worst <= STEP_TOLERANCE, "relative error in √a {worst:e}");
+        assert!(worst > 1e-12, "the test does exercise the looser tolerance ({worst:e})");
     }
 
     #[test]
