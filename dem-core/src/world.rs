@@ -230,14 +230,19 @@ fn half_kick(
 /// cap on L along ω̂ itself. Kept apart from the general case, and inlined, so that a sphere's kick
 /// compiles to straight-line code without the general case's spills.
 #[inline(always)]
-fn half_kick_spin_isotropic(h: f64, mut l_new: Vec3, l: &mut Vec3, w: &mut Vec3, roll: f64, inertia: f64) {
+fn half_kick_spin_isotropic(h: f64, l_new: Vec3, l: &mut Vec3, w: &mut Vec3, roll: f64, inertia: f64) {
+    // The brake is chosen as a direction and a length, and L is then written once: a brake
+    // applied to `l_new` in place, in the branch, had it spilled to the stack in halves and read
+    // back whole, which the store buffer cannot forward (measured: a sixth of each kick's pass
+    // waited there).
+    let (mut w_hat, mut cut) = (Vec3::zeros(), 0.0);
     if roll > 0.0
-        && let Some(w_hat) = unit(w)
+        && let Some(u) = unit(w)
     {
-        let along = l_new.dot(&w_hat).max(0.0);
-        let brake = roll * h;
-        l_new -= w_hat * brake.min(along);
+        let along = l_new.dot(&u).max(0.0);
+        (w_hat, cut) = (u, (roll * h).min(along));
     }
+    let l_new = l_new - w_hat * cut;
     *l = l_new;
     *w = l_new * (1.0 / inertia);
 }
