@@ -126,7 +126,7 @@ pub struct ContactForce {
 
 /// Evaluates one contact and updates its state. `None` (and a reset state) when there is no
 /// contact: not yet touched, or pulled apart beyond the JKR break-off overlap.
-#[inline]
+#[inline(always)]
 pub fn contact_force(c: &PairConstants, inp: &ContactInput, state: &mut ContactState) -> Option<ContactForce> {
     let delta = inp.overlap;
     if !state.formed() {
