@@ -277,6 +277,13 @@ impl Grid {
         let c = [0, 1, 2].map(|k| ((p[k] - self.origin[k]) / self.cell).floor() as i64);
         match &self.cells {
             Cells::Dense { dims, start, items } => {
+                // The three cells of a row along x are consecutive, and so are their spheres in
+                // `items`: one run per row, nine in all, instead of 27 runs of one or two spheres,
+                // each of whose ends is a branch the processor mispredicts.
+                let (x0, x1) = ((c[0] - 1).max(0), (c[0] + 1).min(dims[0] as i64 - 1));
+                if x0 > x1 {
+                    return;
+                }
                 for dz in -1..=1 {
                     let z = c[2] + dz;
                     if z < 0 || z >= dims[2] as i64 {
@@ -287,15 +294,10 @@ impl Grid {
                         if y < 0 || y >= dims[1] as i64 {
                             continue;
                         }
-                        for dx in -1..=1 {
-                            let x = c[0] + dx;
-                            if x < 0 || x >= dims[0] as i64 {
-                                continue;
-                            }
-                            let cell = ((z as usize * dims[1]) + y as usize) * dims[0] + x as usize;
-                            for &j in &items[start[cell] as usize..start[cell + 1] as usize] {
-                                f(j as usize);
-                            }
+                        let row = ((z as usize * dims[1]) + y as usize) * dims[0];
+                        let run = start[row + x0 as usize] as usize..start[row + x1 as usize + 1] as usize;
+                        for &j in &items[run] {
+                            f(j as usize);
                         }
                     }
                 }
