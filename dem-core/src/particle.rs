@@ -50,11 +50,18 @@ impl Bodies {
         self.position.is_empty()
     }
 
+    /// Whether principal moments `inertia` are all equal (every sphere): then I is a multiple of
+    /// the identity in any frame, and ω ∥ L whatever the orientation.
+    #[inline(always)]
+    pub fn isotropic(inertia: &Vec3) -> bool {
+        inertia.x == inertia.y && inertia.y == inertia.z
+    }
+
     /// Angular velocity from angular momentum: ω = R·I⁻¹·Rᵀ·L.
     #[inline]
     pub fn omega_from_momentum(q: &Quat, inertia: &Vec3, l: &Vec3) -> Vec3 {
         // Spheres (and other isotropic bodies) need no rotation to the body frame.
-        if inertia.x == inertia.y && inertia.y == inertia.z {
+        if Self::isotropic(inertia) {
             return l * (1.0 / inertia.x);
         }
         let lb = q.inverse_transform_vector(l);
@@ -63,7 +70,7 @@ impl Bodies {
 
     /// Angular momentum from angular velocity: L = R·I·Rᵀ·ω.
     pub fn momentum_from_omega(q: &Quat, inertia: &Vec3, w: &Vec3) -> Vec3 {
-        if inertia.x == inertia.y && inertia.y == inertia.z {
+        if Self::isotropic(inertia) {
             return w * inertia.x;
         }
         let wb = q.inverse_transform_vector(w);

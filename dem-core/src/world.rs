@@ -218,7 +218,7 @@ fn half_kick(
 ) -> bool {
     *v += f * (h / m);
     let l_new = *l + t * h;
-    if inertia.x == inertia.y && inertia.y == inertia.z {
+    if Bodies::isotropic(inertia) {
         half_kick_spin_isotropic(h, l_new, l, w, roll, inertia.x);
     } else {
         half_kick_spin(h, l_new, l, w, q, roll, inertia);
@@ -1144,7 +1144,7 @@ impl World {
                     *q = Quat::new_unchecked(qn * inverse_norm(qn.norm_squared()));
                     // An isotropic body's ω = L/I does not depend on its orientation: the kick
                     // has already set it.
-                    if !(inertia.x == inertia.y && inertia.y == inertia.z) {
+                    if !Bodies::isotropic(inertia) {
                         *w = Bodies::omega_from_momentum(q, inertia, l);
                     }
                     for s in bs[bi] as usize..bs[bi + 1] as usize {
