@@ -48,6 +48,14 @@ pub fn add_soil(
         let inertia = unit_inertia[p.template] * density * s.powi(5);
         world.add_body(&spheres, p.mass, inertia, p.position, p.orientation, Vec3::zeros(), SOIL, p.tag)?;
     }
+    // The factory places bodies in random order. Sorted along a space-filling curve, neighbours
+    // share cache lines and most contacts fall inside one block of the pair pass (the peer
+    // benchmark with its spheres shuffled took 13 % longer at 20,000 spheres on one thread, and
+    // 20 % at 80,000 on two). Only before the first step: a running world's contact state is tied
+    // to its order. Bodies keep their ids, by which trials follow them.
+    if world.step == 0 {
+        world.sort_spatially()?;
+    }
     Ok(placed.len())
 }
 

@@ -148,9 +148,10 @@ pub fn run_with(cfg: &mut TrialConfig<'_>, s: SlideSetup) -> Result<TrialReport,
         let mut failure = None;
         // The detector follows the clumps present when the tilt starts, by id; one deleted for
         // leaving the domain (it fell off the plate) keeps its last position, far down-slope.
-        let ids: Vec<u64> = world.bodies.id.clone();
-        // Ids ascend: the trial's bodies are never sorted, and deletion keeps their order.
-        debug_assert!(ids.windows(2).all(|w| w[0] < w[1]));
+        // Each id with its slot in `last`, sorted by id (the bodies themselves are in spatial
+        // order, not in id order).
+        let mut slots: Vec<(u64, usize)> = world.bodies.id.iter().copied().zip(0..).collect();
+        slots.sort_unstable();
         let mut last = plate.positions_to_plate_frame(0.0, &world.bodies.position);
         let tilt = setup::run(
             &mut world,
@@ -165,8 +166,8 @@ pub fn run_with(cfg: &mut TrialConfig<'_>, s: SlideSetup) -> Result<TrialReport,
                     next_sample += 0.005;
                     let local = plate.positions_to_plate_frame(angle, &w.bodies.position);
                     for (id, p) in w.bodies.id.iter().zip(local) {
-                        if let Ok(k) = ids.binary_search(id) {
-                            last[k] = p;
+                        if let Ok(k) = slots.binary_search_by_key(id, |&(id, _)| id) {
+                            last[slots[k].1] = p;
                         }
                     }
                     match detector.push(&SlideSample { time_s: w.time, plate_angle_rad: angle, positions: &last }) {
