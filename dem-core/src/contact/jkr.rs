@@ -29,17 +29,10 @@ pub fn adhesion_constant(e_star: f64, gamma: f64) -> f64 {
     (4.0 * std::f64::consts::PI * gamma / e_star).sqrt()
 }
 
-/// √a, the square root of the contact radius, for overlap `delta` ≥ δ_c (the engine's hot path:
-/// it carries √a from step to step, so neither the warm start nor the force needs a square root).
-///
-/// Solves s⁴/R − c·s − δ = 0 for s = √a, c = √(4πγ/E*); see [`root_contact_radius_inv`].
-#[inline]
-pub fn root_contact_radius(delta: f64, r_star: f64, c: f64, warm_root: f64) -> f64 {
-    root_contact_radius_inv(delta, 1.0 / r_star, c, warm_root)
-}
-
-/// √a for overlap `delta` ≥ δ_c, from `inv_r` = 1/R* (the contact law has it already),
-/// c = √(4πγ/E*) and the previous step's √a.
+/// √a, the square root of the contact radius, for overlap `delta` ≥ δ_c, from `inv_r` = 1/R*
+/// (the contact law has it already), c = √(4πγ/E*) and the previous step's √a: the engine's hot
+/// path, which carries √a from step to step, so neither the warm start nor the force needs a
+/// square root.
 ///
 /// Solves s⁴/R − c·s − δ = 0 by Newton's method. The function is convex in s, so Newton started
 /// to the right of the root converges monotonically; the warm start is used when it lies to the
@@ -157,7 +150,7 @@ mod tests {
             // Warm starts as the engine has them: the last step's √a, in single precision, a
             // little to either side, and none at all.
             for warm in [0.0, 0.9, 0.99, 0.999, 1.0, 1.001, 1.01, 1.1, 2.0] {
-                let s = root_contact_radius(delta, R, c, f64::from((exact * warm) as f32));
+                let s = root_contact_radius_inv(delta, 1.0 / R, c, f64::from((exact * warm) as f32));
                 worst = worst.max((s - exact).abs() / exact);
             }
         }
