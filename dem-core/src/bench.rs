@@ -132,7 +132,7 @@ impl PeerCase {
         })?;
         w.set_time_step(dt)?;
         // LIGGGHTS sorts atoms spatially by default; so does this case.
-        w.sort_spatially()?;
+        w.sort_spatially();
         Ok(w)
     }
 }

@@ -27,4 +27,4 @@ pub mod world;
 pub use error::{DemError, Result};
 pub use material::{Material, MaterialTable, PairParams};
 pub use outcome::RunOutcome;
-pub use world::{PhaseTimes, SphereContact, World};
+pub use world::{DEFAULT_SORT_INTERVAL, PhaseTimes, SphereContact, World};

@@ -75,17 +75,32 @@ impl NeighborList {
         self.reference.get(k).is_none_or(|r| (x - r).norm_squared() > 0.25 * self.skin * self.skin)
     }
 
-    /// Keeps the pairs whose spheres both survive a removal, renumbered by `new_index` (old
-    /// sphere → new, `None` if removed; it must keep the survivors' order, as a compaction does),
-    /// with their contact state; the next step rebuilds the list and carries that state over.
+    /// Keeps the pairs whose spheres both survive a removal or a reordering, renumbered by
+    /// `new_index` (old sphere → new, `None` if removed), with their contact state; the next step
+    /// rebuilds the list and carries that state over. A pair whose order flips, (i, j) becoming
+    /// (j', i'), gets its tangential spring negated: the spring is the first sphere's displacement
+    /// relative to the second. The rest of the state is symmetric.
     pub fn renumber(&mut self, new_index: &[Option<u32>]) {
         let mut pairs = Vec::with_capacity(self.pairs.len());
         let mut state = Vec::with_capacity(self.state.len());
         for (p, st) in self.pairs.iter().zip(&self.state) {
             if let (Some(i), Some(j)) = (new_index[p[0] as usize], new_index[p[1] as usize]) {
-                pairs.push([i, j]);
-                state.push(*st);
+                if i < j {
+                    pairs.push([i, j]);
+                    state.push(*st);
+                } else {
+                    let mut flipped = *st;
+                    flipped.tangential = -st.tangential;
+                    pairs.push([j, i]);
+                    state.push(flipped);
+                }
             }
+        }
+        if !pairs.is_sorted() {
+            let mut order: Vec<u32> = (0..pairs.len() as u32).collect();
+            order.par_sort_unstable_by_key(|&k| pairs[k as usize]);
+            pairs = order.iter().map(|&k| pairs[k as usize]).collect();
+            state = order.iter().map(|&k| state[k as usize]).collect();
         }
         self.pairs = pairs;
         self.state = state;

@@ -8,6 +8,7 @@
 
 mod pair_pass;
 mod phase_times;
+mod reorder;
 
 use crate::contact::{ContactInput, ContactState, PairConstants, contact_force, rolling};
 use crate::domain::Domain;
@@ -22,6 +23,7 @@ use crate::wall::{FarMarks, Pose, Wall};
 use pair_pass::{PairPass, SphereSum, arm_length};
 pub use phase_times::PhaseTimes;
 use rayon::prelude::*;
+pub use reorder::DEFAULT_SORT_INTERVAL;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
@@ -197,6 +199,10 @@ pub struct World {
     lost: u64,
     /// The id the next body gets.
     next_id: u64,
+    /// Steps between sorts of a running world, 0 for never ([`reorder`]).
+    sort_interval: u64,
+    /// The step of the last sort.
+    sorted_at: u64,
 }
 
 /// Half a kick of one body: velocity and angular momentum by `h` times its force and torque, with
@@ -310,6 +316,8 @@ impl Clone for World {
             domain: self.domain,
             lost: self.lost,
             next_id: self.next_id,
+            sort_interval: self.sort_interval,
+            sorted_at: self.sorted_at,
         }
     }
 }
@@ -348,6 +356,8 @@ impl World {
             domain: None,
             lost: 0,
             next_id: 0,
+            sort_interval: reorder::DEFAULT_SORT_INTERVAL,
+            sorted_at: 0,
         }
     }
 
@@ -462,83 +472,6 @@ impl World {
         let t = template.normalised();
         let props = t.mass_properties(self.materials.material(material).density)?;
         self.add_body(t.spheres(), props.mass, props.inertia_principal, position, orientation, velocity, material, tag)
-    }
-
-    /// Reorders the bodies (and their spheres) along a Morton (Z-order) curve of their positions,
-    /// so that bodies close in space are close in memory: contact gathers then hit the cache, and
-    /// threads work on compact regions. Call it before the first step, after adding the bodies;
-    /// it returns, for each old body index, its new index (tags travel with the bodies).
-    pub fn sort_spatially(&mut self) -> Result<Vec<usize>> {
-        if self.step > 0 {
-            return Err(DemError::invalid(
-                "sort_spatially",
-                "only before the first step (contact state would be lost)",
-            ));
-        }
-        let n = self.bodies.len();
-        if n == 0 {
-            return Ok(Vec::new());
-        }
-        let b = &self.bodies;
-        let (mut lo, mut hi) = (b.position[0], b.position[0]);
-        for p in &b.position {
-            lo = lo.inf(p);
-            hi = hi.sup(p);
-        }
-        let span = (hi - lo).max().max(1e-300);
-        // Interleave 21 bits per axis into a 63-bit key.
-        let spread = |mut v: u64| {
-            v &= 0x1f_ffff;
-            v = (v | v << 32) & 0x1f_0000_0000_ffff;
-            v = (v | v << 16) & 0x1f_0000_ff00_00ff;
-            v = (v | v << 8) & 0x100f_00f0_0f00_f00f;
-            v = (v | v << 4) & 0x10c3_0c30_c30c_30c3;
-            (v | v << 2) & 0x1249_2492_4924_9249
-        };
-        let key = |p: &Vec3| {
-            let q = (p - lo) / span * 2_097_151.0;
-            spread(q.x as u64) | spread(q.y as u64) << 1 | spread(q.z as u64) << 2
-        };
-        let mut order: Vec<usize> = (0..n).collect();
-        order.sort_by_key(|&i| (key(&b.position[i]), i));
-        fn permute<T: Clone>(v: &mut Vec<T>, order: &[usize]) {
-            *v = order.iter().map(|&i| v[i].clone()).collect();
-        }
-        let b = &mut self.bodies;
-        permute(&mut b.position, &order);
-        permute(&mut b.velocity, &order);
-        permute(&mut b.orientation, &order);
-        permute(&mut b.angular_velocity, &order);
-        permute(&mut b.angular_momentum, &order);
-        permute(&mut b.mass, &order);
-        permute(&mut b.inertia, &order);
-        permute(&mut b.bounding_radius, &order);
-        permute(&mut b.tag, &order);
-        permute(&mut b.id, &order);
-        permute(&mut b.force, &order);
-        permute(&mut b.torque, &order);
-        permute(&mut b.rolling_torque, &order);
-        let old = std::mem::take(&mut self.spheres);
-        let old_start = std::mem::replace(&mut self.body_spheres, vec![0]);
-        for (new_b, &i) in order.iter().enumerate() {
-            for k in old_start[i] as usize..old_start[i + 1] as usize {
-                let s = &mut self.spheres;
-                s.body.push(new_b as u32);
-                s.offset.push(old.offset[k]);
-                s.radius.push(old.radius[k]);
-                s.material.push(old.material[k]);
-                s.position.push(old.position[k]);
-            }
-            self.body_spheres.push(self.spheres.len() as u32);
-        }
-        self.wall_contacts = vec![Vec::new(); n];
-        self.neighbors = NeighborList::new(self.neighbors.skin);
-        self.prepared = false;
-        let mut new_index = vec![0; n];
-        for (new_b, &i) in order.iter().enumerate() {
-            new_index[i] = new_b;
-        }
-        Ok(new_index)
     }
 
     /// Removes the bodies marked in `remove` (one flag per body) and their spheres, as EDEM's bulk
@@ -889,7 +822,12 @@ impl World {
             None => self.update_sphere_positions(),
         };
         if rebuilt {
-            if self.delete_lost() {
+            let lost = self.delete_lost();
+            let sorted = self.sort_due();
+            if sorted {
+                self.sort_spatially();
+            }
+            if lost || sorted {
                 self.update_sphere_positions();
             }
             self.neighbors.rebuild(&self.spheres.position, &self.spheres.radius, &self.spheres.body);

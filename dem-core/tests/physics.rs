@@ -410,7 +410,7 @@ fn spatial_sorting_relabels_bodies_without_changing_the_physics() {
     // more step, which made results depend on the order of the pairs.
     let mut plain = gas(5, 0.5, 0.5, true);
     let mut sorted = gas(5, 0.5, 0.5, true);
-    let map = sorted.sort_spatially().unwrap();
+    let map = sorted.sort_spatially();
     assert_ne!(map, (0..map.len()).collect::<Vec<_>>(), "the lattice order is not Morton order");
     let v0 = plain.bodies.velocity.clone();
     plain.run_until(3e-3, |_| false);
@@ -424,7 +424,65 @@ fn spatial_sorting_relabels_bodies_without_changing_the_physics() {
         .fold(0.0, f64::max);
     // Summation order differs, so states agree to rounding, not to the bit.
     assert!(worst < 1e-12, "largest difference {worst:e} m");
-    assert!(sorted.sort_spatially().is_err(), "refused after the first step");
+}
+
+/// A cohesive, frictional pile settling in a box under gravity: every sphere in lasting contacts
+/// with spheres and walls, their tangential springs loaded. Sorted once, before it starts, so
+/// that a later sort moves bodies and flips pairs; never re-sorted by itself.
+fn settling_pile() -> World {
+    let mut w = World::new(table(0.3, 0.6, 0.02, 0.3), Vec3::new(0.0, 0.0, -9.81));
+    let g = gas(11, 0.3, 0.6, true);
+    for i in 0..g.bodies.len() {
+        w.add_sphere(g.bodies.position[i], g.bodies.velocity[i], g.spheres.radius[i], 0, 0).unwrap();
+    }
+    for wall in &g.walls {
+        w.add_wall(wall.clone()).unwrap();
+    }
+    w.set_sort_interval(0);
+    w.sort_spatially();
+    w.run_until(0.015, |_| false);
+    assert!(w.contact_count() > 150, "only {} contacts: the comparison would prove little", w.contact_count());
+    w
+}
+
+/// The largest distance between each body of `a` and the body of the same id in `b`, m.
+fn worst_by_id(a: &World, b: &World) -> f64 {
+    (0..a.bodies.len())
+        .map(|i| {
+            let j = b.body_index(a.bodies.id[i]).expect("the same bodies");
+            (a.bodies.position[i] - b.bodies.position[j]).norm()
+        })
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn sorting_a_running_world_keeps_every_contact_state() {
+    // A tangential spring lost, or kept with the wrong sign when the pair's order flips, changes
+    // the tangential forces at once (a sustained contact's spring is some 10⁻⁶ m).
+    let mut plain = settling_pile();
+    let mut sorted = plain.clone();
+    // The pile has fallen and spread since its first sort, so this one moves bodies and flips
+    // the order of some of their pairs.
+    let map = sorted.sort_spatially();
+    let moved = map.iter().enumerate().filter(|(old, new)| old != *new).count();
+    assert!(moved > 20, "the sort moved only {moved} bodies: the comparison would prove little");
+    plain.run_until(0.02, |_| false);
+    sorted.run_until(0.02, |_| false);
+    let worst = worst_by_id(&plain, &sorted);
+    assert!(worst < 1e-12, "largest difference {worst:e} m");
+}
+
+#[test]
+fn a_world_re_sorted_as_it_runs_follows_the_same_trajectories() {
+    let mut plain = settling_pile();
+    let mut sorting = plain.clone();
+    sorting.set_sort_interval(40);
+    let before = sorting.bodies.id.clone();
+    plain.run_until(0.025, |_| false);
+    sorting.run_until(0.025, |_| false);
+    assert_ne!(sorting.bodies.id, before, "the running world was never re-sorted");
+    let worst = worst_by_id(&plain, &sorting);
+    assert!(worst < 1e-12, "largest difference {worst:e} m");
 }
 
 /// A sphere rolling with rolling friction across a coarsely triangulated plate, over edges and
@@ -660,7 +718,7 @@ fn dumbbell_gas(seed: u64) -> World {
         let b = w.add_clump(&bell, p, q, Vec3::new(rnd(), rnd(), rnd()) * 0.6, 0, 0).unwrap();
         w.set_angular_velocity(b, Vec3::new(rnd(), rnd(), rnd()) * 400.0);
     }
-    w.sort_spatially().unwrap();
+    w.sort_spatially();
     w
 }
 

@@ -51,11 +51,9 @@ pub fn add_soil(
     // The factory places bodies in random order. Sorted along a space-filling curve, neighbours
     // share cache lines and most contacts fall inside one block of the pair pass (the peer
     // benchmark with its spheres shuffled took 13 % longer at 20,000 spheres on one thread, and
-    // 20 % at 80,000 on two). Only before the first step: a running world's contact state is tied
-    // to its order. Bodies keep their ids, by which trials follow them.
-    if world.step == 0 {
-        world.sort_spatially()?;
-    }
+    // 20 % at 80,000 on two). A later fill of a running world is sorted in with the bodies already
+    // there, whose contacts keep their state. Bodies keep their ids, by which trials follow them.
+    world.sort_spatially();
     Ok(placed.len())
 }
 
@@ -86,7 +84,13 @@ pub fn run(
 ) -> Result<RunStats, TrialError> {
     let start = world.time;
     let scenario = Scenario {
-        simulation: Simulation { duration: start + cap, dt: None, gravity: [0.0, 0.0, -9.81], seed: 0 },
+        simulation: Simulation {
+            duration: start + cap,
+            dt: None,
+            gravity: [0.0, 0.0, -9.81],
+            seed: 0,
+            sort_interval: dem_core::DEFAULT_SORT_INTERVAL,
+        },
         materials: Vec::new(),
         pairs: Vec::new(),
         templates: Vec::new(),

@@ -24,6 +24,10 @@ pub struct BenchArgs {
     /// Folder holding the peers' `case_N/data.lmp` files, to start from their exact packing.
     #[arg(long)]
     pub cases: Option<PathBuf>,
+    /// Steps between re-sorts of the running world along a Morton curve (0: sorted once, before
+    /// the first step). The default is the engine's, that of LAMMPS' `atom_modify sort`.
+    #[arg(long, default_value_t = dem_core::DEFAULT_SORT_INTERVAL)]
+    pub sort_interval: u64,
     /// Also write the rows as CSV to this file.
     #[arg(long)]
     pub csv: Option<PathBuf>,
@@ -100,6 +104,7 @@ fn measure(n: usize, threads: usize, args: &BenchArgs) -> Result<Row> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
     pool.install(|| {
         let mut w = case.world(s1)?;
+        w.set_sort_interval(args.sort_interval);
         w.validate()?;
         let mut outcome = "finished".to_string();
         let mut run = |steps: u64, w: &mut dem_core::World| -> f64 {
@@ -164,6 +169,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
             if let Some(c) = &args.cases {
                 cmd.arg("--cases").arg(c);
             }
+            cmd.arg("--sort-interval").arg(args.sort_interval.to_string());
             let out = cmd.output().context("cannot run the benchmark child process")?;
             if !out.status.success() {
                 bail!("benchmark N={n} threads={t} failed: {}", String::from_utf8_lossy(&out.stderr));

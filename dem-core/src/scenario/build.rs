@@ -211,6 +211,10 @@ impl Scenario {
             world.set_domain(Some(domain));
         }
         self.check_pairs(&world)?;
+        // Bodies close in space close in memory (see `World::sort_spatially`); probes and VTK
+        // files follow them by id.
+        world.set_sort_interval(sim.sort_interval);
+        world.sort_spatially();
         if let Some(dt) = sim.dt {
             world.set_time_step(dt).map_err(|e| invalid("simulation.dt", e.to_string()))?;
         }

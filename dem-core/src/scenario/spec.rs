@@ -59,6 +59,16 @@ pub struct Simulation {
     /// factories never share a stream. Default 0.
     #[serde(default)]
     pub seed: u64,
+    /// Steps between re-sorts of the bodies in memory along a space-filling curve (0: sorted only
+    /// before the first step). Default [`crate::DEFAULT_SORT_INTERVAL`], LAMMPS' `atom_modify
+    /// sort` default: often enough that a flowing bed's neighbours stay close in memory, rarely
+    /// enough that the sort costs nothing measurable.
+    #[serde(default = "default_sort_interval")]
+    pub sort_interval: u64,
+}
+
+fn default_sort_interval() -> u64 {
+    crate::DEFAULT_SORT_INTERVAL
 }
 
 /// `[[materials]]`: a bulk material of particles or walls.

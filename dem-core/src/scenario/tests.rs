@@ -225,9 +225,11 @@ fn factories_number_their_bodies_after_the_explicit_particles_without_overlaps()
     );
     let w = s.build(Path::new(".")).unwrap();
     assert_eq!(w.bodies.len(), 61);
-    assert_eq!(w.spheres.radius[0], 0.003);
-    assert_eq!(w.bodies.tag[0], 0);
-    assert!(w.bodies.tag[1..].iter().all(|&t| t == 4));
+    // Bodies are sorted in memory; ids keep the file's order.
+    let first = w.body_index(0).unwrap();
+    assert_eq!(w.spheres.radius[w.body_sphere_range(first).start], 0.003);
+    assert_eq!(w.bodies.tag[first], 0);
+    assert!((1..61).all(|id| w.bodies.tag[w.body_index(id).unwrap()] == 4));
     let sp = &w.spheres;
     for i in 0..sp.len() {
         for j in i + 1..sp.len() {

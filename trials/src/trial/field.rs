@@ -210,6 +210,8 @@ pub fn run(cfg: &mut TrialConfig<'_>) -> Result<TrialReport, TrialError> {
     // The layers are tagged where the rotor works all the way through them: from the face of the
     // trench to the shaft's last position, the paper's tracers buried in the machine's path.
     let initial = world.bodies.position.clone();
+    // The world re-sorts its bodies in memory as it runs; they are followed by id.
+    let ids = world.bodies.id.clone();
     let mut tags = depth_layers(&initial, &params, &LAYERS).map_err(measure_err)?;
     let worked = [x0 + s.rotor_radius, x0 + travel];
     for (tag, p) in tags.iter_mut().zip(&initial) {
@@ -260,7 +262,14 @@ pub fn run(cfg: &mut TrialConfig<'_>) -> Result<TrialReport, TrialError> {
         report.error = Some(format!("the run did not finish: {:?}", report.run.outcome));
         return finish(report, &world, &out);
     }
-    match measure_field(&initial, &world.bodies.position, &tags, &params) {
+    let mut slot: Vec<(u64, usize)> = world.bodies.id.iter().copied().zip(0..).collect();
+    slot.sort_unstable();
+    let now = |id: &u64| slot.binary_search_by_key(id, |&(id, _)| id).ok().map(|k| world.bodies.position[slot[k].1]);
+    let Some(final_positions) = ids.iter().map(now).collect::<Option<Vec<_>>>() else {
+        report.error = Some("a tracked body was deleted during the throw".into());
+        return finish(report, &world, &out);
+    };
+    match measure_field(&initial, &final_positions, &tags, &params) {
         Ok(m) => {
             report.response = m.layers.iter().find(|l| l.tag == 2).map(|l| l.mean_abs_forward_m * 1e3);
             setup::write(&out, "layers.svg", &field_svg(&m))?;
