@@ -40,6 +40,26 @@ pub struct Bodies {
 }
 
 impl Bodies {
+    /// Puts body `order[k]` at index k, every per-body array alike (`order` is a permutation).
+    pub(crate) fn permute(&mut self, order: &[usize]) {
+        fn permute<T: Clone>(v: &mut Vec<T>, order: &[usize]) {
+            *v = order.iter().map(|&i| v[i].clone()).collect();
+        }
+        permute(&mut self.position, order);
+        permute(&mut self.velocity, order);
+        permute(&mut self.orientation, order);
+        permute(&mut self.angular_velocity, order);
+        permute(&mut self.angular_momentum, order);
+        permute(&mut self.mass, order);
+        permute(&mut self.inertia, order);
+        permute(&mut self.bounding_radius, order);
+        permute(&mut self.tag, order);
+        permute(&mut self.id, order);
+        permute(&mut self.force, order);
+        permute(&mut self.torque, order);
+        permute(&mut self.rolling_torque, order);
+    }
+
     /// Number of bodies.
     pub fn len(&self) -> usize {
         self.position.len()

@@ -538,15 +538,22 @@ impl World {
             *body = new_body[*body as usize].expect("a kept sphere belongs to a kept body") as u32;
         }
         self.body_spheres = starts;
+        self.renumber_sphere_contacts(&new_sphere);
+        Ok(new_body)
+    }
+
+    /// Moves every contact of a sphere, with a wall or in the list, to its new index after the
+    /// spheres were compacted or reordered (`new_sphere`: old index → new, `None` if removed; a
+    /// body's wall contacts must already sit with their body's new index).
+    fn renumber_sphere_contacts(&mut self, new_sphere: &[Option<u32>]) {
         for contacts in &mut self.wall_contacts {
             for c in contacts.iter_mut() {
                 c.sphere = new_sphere[c.sphere as usize].expect("a kept body's sphere is kept");
             }
         }
-        self.neighbors.renumber(&new_sphere);
+        self.neighbors.renumber(new_sphere);
         self.pair_out.clear();
         self.pair_touch.clear();
-        Ok(new_body)
     }
 
     /// Wall-clock time per phase of the steps so far (with the force evaluation that prepares the

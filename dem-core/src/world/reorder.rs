@@ -74,24 +74,8 @@ impl World {
     /// state of its listed pairs; returns, for each old body index, its new index.
     fn reorder(&mut self, order: &[usize]) -> Vec<usize> {
         let n = order.len();
-        fn permute<T: Clone>(v: &mut Vec<T>, order: &[usize]) {
-            *v = order.iter().map(|&i| v[i].clone()).collect();
-        }
-        let b = &mut self.bodies;
-        permute(&mut b.position, order);
-        permute(&mut b.velocity, order);
-        permute(&mut b.orientation, order);
-        permute(&mut b.angular_velocity, order);
-        permute(&mut b.angular_momentum, order);
-        permute(&mut b.mass, order);
-        permute(&mut b.inertia, order);
-        permute(&mut b.bounding_radius, order);
-        permute(&mut b.tag, order);
-        permute(&mut b.id, order);
-        permute(&mut b.force, order);
-        permute(&mut b.torque, order);
-        permute(&mut b.rolling_torque, order);
-        permute(&mut self.wall_contacts, order);
+        self.bodies.permute(order);
+        self.wall_contacts = order.iter().map(|&i| std::mem::take(&mut self.wall_contacts[i])).collect();
         let old = std::mem::take(&mut self.spheres);
         let old_start = std::mem::replace(&mut self.body_spheres, vec![0]);
         let mut new_sphere = vec![None; old.position.len()];
@@ -108,14 +92,7 @@ impl World {
             }
             self.body_spheres.push(self.spheres.len() as u32);
         }
-        for contacts in &mut self.wall_contacts {
-            for c in contacts.iter_mut() {
-                c.sphere = new_sphere[c.sphere as usize].expect("every sphere keeps a place");
-            }
-        }
-        self.neighbors.renumber(&new_sphere);
-        self.pair_out.clear();
-        self.pair_touch.clear();
+        self.renumber_sphere_contacts(&new_sphere);
         self.sorted_at = self.step;
         let mut new_index = vec![0; n];
         for (new_b, &i) in order.iter().enumerate() {
