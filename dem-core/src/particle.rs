@@ -108,6 +108,28 @@ impl Bodies {
     }
 }
 
+/// Where each body id sat at one moment: bodies move in memory (spatial sorts, deletions), so a
+/// caller that follows bodies through a run looks them up by id ([`Bodies::id`]).
+#[derive(Debug, Clone, Default)]
+pub struct IdIndex {
+    /// (id, index), sorted by id.
+    entries: Vec<(u64, usize)>,
+}
+
+impl IdIndex {
+    /// The index of each of `ids` (unique, in any order): `ids[k]` maps to k.
+    pub fn new(ids: &[u64]) -> Self {
+        let mut entries: Vec<(u64, usize)> = ids.iter().copied().zip(0..).collect();
+        entries.sort_unstable();
+        IdIndex { entries }
+    }
+
+    /// The index that `id` had, if it was there.
+    pub fn get(&self, id: u64) -> Option<usize> {
+        self.entries.binary_search_by_key(&id, |&(id, _)| id).ok().map(|k| self.entries[k].1)
+    }
+}
+
 /// All spheres (contact elements).
 #[derive(Debug, Clone, Default)]
 pub struct Spheres {
@@ -132,5 +154,17 @@ impl Spheres {
     /// Whether there are none.
     pub fn is_empty(&self) -> bool {
         self.body.is_empty()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn id_index_finds_each_id_where_it_was_and_no_other() {
+        let ix = IdIndex::new(&[7, 3, 11, 0]);
+        assert_eq!([7, 3, 11, 0].map(|id| ix.get(id)), [Some(0), Some(1), Some(2), Some(3)]);
+        assert_eq!(ix.get(4), None);
     }
 }

@@ -89,6 +89,7 @@ pub fn run(
             dt: None,
             gravity: [0.0, 0.0, -9.81],
             seed: 0,
+            // Unused here: this scenario only drives the outputs of a world already built.
             sort_interval: dem_core::DEFAULT_SORT_INTERVAL,
         },
         materials: Vec::new(),

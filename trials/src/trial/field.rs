@@ -35,6 +35,7 @@ use dem_core::World;
 use dem_core::factory::Region;
 use dem_core::math::Vec3;
 use dem_core::mesh::{BladeSpec, TriMesh, blade};
+use dem_core::particle::IdIndex;
 use dem_core::wall::{Motion, Wall, WallShape};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -262,9 +263,8 @@ pub fn run(cfg: &mut TrialConfig<'_>) -> Result<TrialReport, TrialError> {
         report.error = Some(format!("the run did not finish: {:?}", report.run.outcome));
         return finish(report, &world, &out);
     }
-    let mut slot: Vec<(u64, usize)> = world.bodies.id.iter().copied().zip(0..).collect();
-    slot.sort_unstable();
-    let now = |id: &u64| slot.binary_search_by_key(id, |&(id, _)| id).ok().map(|k| world.bodies.position[slot[k].1]);
+    let index = IdIndex::new(&world.bodies.id);
+    let now = |id: &u64| index.get(*id).map(|k| world.bodies.position[k]);
     let Some(final_positions) = ids.iter().map(now).collect::<Option<Vec<_>>>() else {
         report.error = Some("a tracked body was deleted during the throw".into());
         return finish(report, &world, &out);

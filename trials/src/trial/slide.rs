@@ -30,6 +30,7 @@ use dem_core::World;
 use dem_core::domain::Domain;
 use dem_core::factory::Region;
 use dem_core::math::Vec3;
+use dem_core::particle::IdIndex;
 use dem_core::wall::{Motion, Wall, WallShape};
 use serde::{Deserialize, Serialize};
 
@@ -148,10 +149,8 @@ pub fn run_with(cfg: &mut TrialConfig<'_>, s: SlideSetup) -> Result<TrialReport,
         let mut failure = None;
         // The detector follows the clumps present when the tilt starts, by id; one deleted for
         // leaving the domain (it fell off the plate) keeps its last position, far down-slope.
-        // Each id with its slot in `last`, sorted by id (the bodies themselves are in spatial
-        // order, not in id order).
-        let mut slots: Vec<(u64, usize)> = world.bodies.id.iter().copied().zip(0..).collect();
-        slots.sort_unstable();
+        // Each id's slot in `last` (the world re-sorts its bodies in memory as it runs).
+        let slots = IdIndex::new(&world.bodies.id);
         let mut last = plate.positions_to_plate_frame(0.0, &world.bodies.position);
         let tilt = setup::run(
             &mut world,
@@ -166,8 +165,8 @@ pub fn run_with(cfg: &mut TrialConfig<'_>, s: SlideSetup) -> Result<TrialReport,
                     next_sample += 0.005;
                     let local = plate.positions_to_plate_frame(angle, &w.bodies.position);
                     for (id, p) in w.bodies.id.iter().zip(local) {
-                        if let Ok(k) = slots.binary_search_by_key(id, |&(id, _)| id) {
-                            last[slots[k].1] = p;
+                        if let Some(k) = slots.get(*id) {
+                            last[k] = p;
                         }
                     }
                     match detector.push(&SlideSample { time_s: w.time, plate_angle_rad: angle, positions: &last }) {
