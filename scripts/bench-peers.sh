@@ -21,6 +21,10 @@ first=demcal
 out=""
 while [ $# -gt 0 ]; do
   case "$1" in
+    --peers|--sizes|--first|--out)
+      [ $# -ge 2 ] || { echo "bench-peers: $1 needs a value (see --help)" >&2; exit 2; } ;;
+  esac
+  case "$1" in
     --peers) peers="$2"; shift 2 ;;
     --sizes) sizes="$2"; shift 2 ;;
     --first) first="$2"; shift 2 ;;
