@@ -6,6 +6,7 @@
 //! per body in a fixed order, with no atomics or thread-local sums, so 1 and 2 threads give
 //! bit-identical states.
 
+mod pair_batch;
 mod pair_pass;
 mod phase_times;
 mod reorder;

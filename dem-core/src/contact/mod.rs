@@ -3,6 +3,7 @@
 
 pub mod hertz_mindlin;
 pub mod jkr;
+pub mod lanes;
 pub mod restitution;
 pub mod rolling;
 

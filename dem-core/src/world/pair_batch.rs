@@ -1,0 +1,506 @@
+//! A batch of sphere pairs that may touch, laid out field by field, whose geometry, contact law
+//! and torques run as one loop that the compiler vectorises: four pairs side by side in the lanes
+//! of an AVX2 register (chosen when the machine has it), two with SSE2.
+//!
+//! The pair pass reads each pair's two spheres and pushes those it cannot rule out; a full batch
+//! is evaluated at once, and the pass then adds the results to the spheres' sums in push order,
+//! which is list order. One contact's work is a long chain of dependent operations that hardly
+//! overlaps the next contact's when the pairs are taken one at a time (see
+//! [`crate::contact::lanes`]); side by side in lanes the chains run together. Every lane does the
+//! same operations in the same order as the one-pair code it replaced, so a run gives the same
+//! bits as before, with or without AVX2. A pair that the branch-free law does not take (a contact
+//! that forms, breaks or starts its JKR solve cold) is evaluated by [`contact_force`] when its
+//! result is read.
+
+use super::SphereKin;
+use crate::contact::lanes::{self, LaneInput, cross, dot, pick};
+use crate::contact::{ContactInput, ContactState, PairConstants, contact_force};
+use crate::math::Vec3;
+
+/// Pairs per batch: enough to fill the lanes many times over, few enough that the batch (about
+/// 23 kB) stays in the first-level cache beside the spheres it was read from.
+pub(super) const BATCH: usize = 64;
+
+/// The geometry of one pair at this step.
+#[derive(Clone, Copy)]
+struct Geometry {
+    overlap: f64,
+    /// Unit normal from the second sphere to the first.
+    n: [f64; 3],
+    /// Each centre's distance to the contact point, along ∓n, m.
+    li: f64,
+    lj: f64,
+    /// Arms from the bodies' centres of mass to the contact point, m.
+    ai: [f64; 3],
+    aj: [f64; 3],
+    /// The spheres are plain (offset zero from their bodies' centres of mass).
+    plain_i: bool,
+    plain_j: bool,
+    /// Velocity of the first relative to the second at the contact point, m/s.
+    v: [f64; 3],
+    r_star: f64,
+    m_star: f64,
+    /// The overlap is beyond the pass's limit.
+    alarm: bool,
+}
+
+/// What a contact's force adds to its spheres' sums besides the force.
+#[derive(Clone, Copy)]
+struct Moments {
+    /// l·(n × F) for each end (both subtract it), N·m.
+    ti: [f64; 3],
+    tj: [f64; 3],
+    /// μr·|Fₙ,elastic| times each end's arm length, N·m.
+    roll_i: f64,
+    roll_j: f64,
+    /// μr·|Fₙ,elastic|, N.
+    roll: f64,
+}
+
+/// A batch of pairs: their spheres' records as pushed, then the results.
+pub(super) struct PairBatch {
+    len: usize,
+    /// The pair of each slot, an index into the block's pairs.
+    pair: [u32; BATCH],
+    d: [[f64; BATCH]; 3],
+    ri: [f64; BATCH],
+    rj: [f64; BATCH],
+    mi: [f64; BATCH],
+    mj: [f64; BATCH],
+    vi: [[f64; BATCH]; 3],
+    vj: [[f64; BATCH]; 3],
+    wi: [[f64; BATCH]; 3],
+    wj: [[f64; BATCH]; 3],
+    oi: [[f64; BATCH]; 3],
+    oj: [[f64; BATCH]; 3],
+    /// The tangential spring: the state's as pushed, then the new one.
+    t: [[f64; BATCH]; 3],
+    warm: [f64; BATCH],
+    breakoff: [f64; BATCH],
+    // Results.
+    ok: [bool; BATCH],
+    alarm: [bool; BATCH],
+    force: [[f64; BATCH]; 3],
+    ti: [[f64; BATCH]; 3],
+    tj: [[f64; BATCH]; 3],
+    roll_i: [f64; BATCH],
+    roll_j: [f64; BATCH],
+    roll: [f64; BATCH],
+    n: [[f64; BATCH]; 3],
+    overlap: [f64; BATCH],
+    root: [f64; BATCH],
+}
+
+/// One slot's result, as the pass adds it up.
+pub(super) struct PairResult {
+    /// Force on the first sphere, N.
+    pub force: Vec3,
+    /// Subtracted from each end's torque sum, N·m.
+    pub ti: Vec3,
+    pub tj: Vec3,
+    /// Added to each end's rolling-torque sum, N·m.
+    pub roll_i: f64,
+    pub roll_j: f64,
+    /// μr·|Fₙ,elastic|, N.
+    pub roll: f64,
+    /// Unit normal from the second sphere to the first.
+    pub normal: Vec3,
+    /// Overlap, m.
+    pub overlap: f64,
+}
+
+fn v3(a: [f64; 3]) -> Vec3 {
+    Vec3::new(a[0], a[1], a[2])
+}
+
+impl PairBatch {
+    /// An empty batch, on the heap (it is 23 kB).
+    pub fn boxed() -> Box<Self> {
+        let z = [0.0; BATCH];
+        let z3 = [z; 3];
+        Box::new(PairBatch {
+            len: 0,
+            pair: [0; BATCH],
+            d: z3,
+            ri: z,
+            rj: z,
+            mi: z,
+            mj: z,
+            vi: z3,
+            vj: z3,
+            wi: z3,
+            wj: z3,
+            oi: z3,
+            oj: z3,
+            t: z3,
+            warm: z,
+            breakoff: z,
+            ok: [false; BATCH],
+            alarm: [false; BATCH],
+            force: z3,
+            ti: z3,
+            tj: z3,
+            roll_i: z,
+            roll_j: z,
+            roll: z,
+            n: z3,
+            overlap: z,
+            root: z,
+        })
+    }
+
+    /// Pairs in the batch.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// The batch is empty.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The batch is full: evaluate and read it before the next push.
+    pub fn is_full(&self) -> bool {
+        self.len == BATCH
+    }
+
+    /// The pair of slot `k`, an index into the block's pairs.
+    pub fn pair(&self, k: usize) -> usize {
+        self.pair[k] as usize
+    }
+
+    /// Empties the batch.
+    pub fn clear(&mut self) {
+        self.len = 0;
+    }
+
+    /// Adds pair `pair` (an index into the block's pairs) of spheres `ki` and `kj`, with its
+    /// contact state as it is now.
+    #[inline(always)]
+    pub fn push(&mut self, pair: usize, ki: &SphereKin, kj: &SphereKin, state: &ContactState) {
+        let k = self.len;
+        assert!(k < BATCH, "pair batch full");
+        self.len += 1;
+        self.pair[k] = pair as u32;
+        let d = ki.position - kj.position;
+        for c in 0..3 {
+            self.d[c][k] = d[c];
+            self.vi[c][k] = ki.velocity[c];
+            self.vj[c][k] = kj.velocity[c];
+            self.wi[c][k] = ki.angular_velocity[c];
+            self.wj[c][k] = kj.angular_velocity[c];
+            self.oi[c][k] = ki.offset[c];
+            self.oj[c][k] = kj.offset[c];
+            self.t[c][k] = state.tangential[c];
+        }
+        (self.ri[k], self.rj[k], self.mi[k], self.mj[k]) = (ki.radius, kj.radius, ki.mass, kj.mass);
+        self.warm[k] = f64::from(state.root_contact_radius);
+        self.breakoff[k] = state.breakoff();
+    }
+
+    /// The pair geometry of slot `k`, as the one-pair pass computed it.
+    #[inline(always)]
+    fn geometry(&self, k: usize, limit: f64) -> Geometry {
+        let at = |a: &[[f64; BATCH]; 3]| [a[0][k], a[1][k], a[2][k]];
+        let d = at(&self.d);
+        let (ri, rj) = (self.ri[k], self.rj[k]);
+        let dist = dot(d, d).sqrt();
+        let overlap = ri + rj - dist;
+        let alarm = overlap > limit * ri.min(rj);
+        let inv = 1.0 / dist;
+        let far = dist > 0.0;
+        let n = [pick(far, d[0] * inv, 0.0), pick(far, d[1] * inv, 0.0), pick(far, d[2] * inv, 1.0)];
+        let (li, lj) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
+        let (oi, oj) = (at(&self.oi), at(&self.oj));
+        let ai = [0, 1, 2].map(|c| oi[c] - n[c] * li);
+        let aj = [0, 1, 2].map(|c| oj[c] + n[c] * lj);
+        let (wi, wj) = (cross(at(&self.wi), ai), cross(at(&self.wj), aj));
+        let (vi, vj) = (at(&self.vi), at(&self.vj));
+        let v = [0, 1, 2].map(|c| (vi[c] + wi[c]) - (vj[c] + wj[c]));
+        let (mi, mj) = (self.mi[k], self.mj[k]);
+        Geometry {
+            overlap,
+            n,
+            li,
+            lj,
+            ai,
+            aj,
+            plain_i: (oi[0] == 0.0) & (oi[1] == 0.0) & (oi[2] == 0.0),
+            plain_j: (oj[0] == 0.0) & (oj[1] == 0.0) & (oj[2] == 0.0),
+            v,
+            r_star: ri * rj / (ri + rj),
+            m_star: mi * mj / (mi + mj),
+            alarm,
+        }
+    }
+
+    /// Evaluates every pair of the batch with constants `c`, time step `dt` (s) and overlap limit
+    /// `limit` (a fraction of the smaller radius); true when a pair overlaps beyond it.
+    pub fn evaluate(&mut self, c: &PairConstants, dt: f64, limit: f64) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, just checked; the function is safe Rust compiled for it.
+            // One of the workspace's two unsafe blocks (with the prefetch).
+            #[allow(unsafe_code)]
+            unsafe {
+                evaluate_avx2(self, c, dt, limit)
+            };
+            return self.alarm[..self.len].contains(&true);
+        }
+        evaluate_lanes(self, c, dt, limit);
+        self.alarm[..self.len].contains(&true)
+    }
+
+    /// The result of slot `k` after [`PairBatch::evaluate`] with the same `c` and `dt`, with
+    /// `state` its contact's state as pushed (updated here); `None` when the pair is not in
+    /// contact.
+    #[inline(always)]
+    pub fn result(&mut self, k: usize, c: &PairConstants, state: &mut ContactState, dt: f64) -> Option<PairResult> {
+        debug_assert!(k < self.len);
+        if self.ok[k] {
+            state.tangential = Vec3::new(self.t[0][k], self.t[1][k], self.t[2][k]);
+            state.root_contact_radius = self.root[k] as f32;
+        } else if !self.slow(k, c, state, dt) {
+            return None;
+        }
+        let at = |a: &[[f64; BATCH]; 3]| Vec3::new(a[0][k], a[1][k], a[2][k]);
+        Some(PairResult {
+            force: at(&self.force),
+            ti: at(&self.ti),
+            tj: at(&self.tj),
+            roll_i: self.roll_i[k],
+            roll_j: self.roll_j[k],
+            roll: self.roll[k],
+            normal: at(&self.n),
+            overlap: self.overlap[k],
+        })
+    }
+
+    /// Slot `k` through [`contact_force`]: its results into the slot; false when the pair is
+    /// not in contact.
+    #[inline(never)]
+    fn slow(&mut self, k: usize, c: &PairConstants, state: &mut ContactState, dt: f64) -> bool {
+        let g = self.geometry(k, f64::INFINITY);
+        let inp = ContactInput {
+            overlap: g.overlap,
+            normal: v3(g.n),
+            relative_velocity: v3(g.v),
+            r_star: g.r_star,
+            m_star: g.m_star,
+            dt,
+        };
+        let Some(f) = contact_force(c, &inp, state) else { return false };
+        let force = [f.force.x, f.force.y, f.force.z];
+        let m = moments(&g, c.rolling_friction, force, f.elastic_normal_force);
+        self.store(k, &g, force, &m);
+        true
+    }
+
+    /// Writes one pair's results into slot `k`.
+    #[inline(always)]
+    fn store(&mut self, k: usize, g: &Geometry, force: [f64; 3], m: &Moments) {
+        for (c, f) in force.into_iter().enumerate() {
+            self.force[c][k] = f;
+            self.ti[c][k] = m.ti[c];
+            self.tj[c][k] = m.tj[c];
+            self.n[c][k] = g.n[c];
+        }
+        (self.roll_i[k], self.roll_j[k], self.roll[k], self.overlap[k]) = (m.roll_i, m.roll_j, m.roll, g.overlap);
+    }
+}
+
+/// The torques and rolling-torque magnitudes a contact's force adds to its spheres, as the
+/// one-pair pass computed them: each end's torque about its centre is (∓n·l) × (±F) = −l·(n × F),
+/// and EDEM's type A rolling torque scales with the distance from the body's centre of mass to
+/// the contact point (the arm itself, exactly l for a plain sphere).
+#[inline(always)]
+fn moments(g: &Geometry, rolling_friction: f64, force: [f64; 3], elastic_normal_force: f64) -> Moments {
+    let roll = rolling_friction * elastic_normal_force.abs();
+    let nf = cross(g.n, force);
+    let arm_i = pick(g.plain_i, g.li, dot(g.ai, g.ai).sqrt());
+    let arm_j = pick(g.plain_j, g.lj, dot(g.aj, g.aj).sqrt());
+    Moments { ti: nf.map(|x| x * g.li), tj: nf.map(|x| x * g.lj), roll_i: roll * arm_i, roll_j: roll * arm_j, roll }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn evaluate_avx2(b: &mut PairBatch, c: &PairConstants, dt: f64, limit: f64) {
+    evaluate_lanes(b, c, dt, limit);
+}
+
+#[inline(always)]
+fn evaluate_lanes(b: &mut PairBatch, c: &PairConstants, dt: f64, limit: f64) {
+    if c.adhesion > 0.0 { evaluate_all::<true>(b, c, dt, limit) } else { evaluate_all::<false>(b, c, dt, limit) }
+}
+
+/// Every slot (the unused ones compute harmless garbage), lane by lane.
+#[inline(always)]
+fn evaluate_all<const ADHESIVE: bool>(b: &mut PairBatch, c: &PairConstants, dt: f64, limit: f64) {
+    for k in 0..BATCH {
+        let g = b.geometry(k, limit);
+        let inp = LaneInput {
+            overlap: g.overlap,
+            normal: g.n,
+            velocity: g.v,
+            r_star: g.r_star,
+            m_star: g.m_star,
+            tangential: [b.t[0][k], b.t[1][k], b.t[2][k]],
+            warm: b.warm[k],
+            breakoff: b.breakoff[k],
+        };
+        let out = lanes::law::<ADHESIVE>(c, dt, &inp);
+        let m = moments(&g, c.rolling_friction, out.force, out.elastic_normal_force);
+        b.store(k, &g, out.force, &m);
+        for i in 0..3 {
+            b.t[i][k] = out.tangential[i];
+        }
+        b.root[k] = out.root_contact_radius;
+        b.ok[k] = out.ok;
+        b.alarm[k] = g.alarm;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::material::{PairParams, paper_soil};
+    use crate::world::pair_pass::arm_length;
+
+    /// A small deterministic generator, so the test needs no crate.
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn vec(&mut self, scale: f64) -> Vec3 {
+            Vec3::new(2.0 * self.next() - 1.0, 2.0 * self.next() - 1.0, 2.0 * self.next() - 1.0) * scale
+        }
+    }
+
+    fn sphere(rng: &mut Lcg, position: Vec3, clump: bool) -> SphereKin {
+        let radius = 1e-3 * (0.8 + 0.4 * rng.next());
+        SphereKin {
+            position,
+            radius,
+            velocity: rng.vec(0.05),
+            mass: 8e-6 * (0.5 + rng.next()),
+            angular_velocity: rng.vec(20.0),
+            material: 0,
+            offset: if clump { rng.vec(1e-3) } else { Vec3::zeros() },
+        }
+    }
+
+    /// The one-pair code the batch replaced: geometry, law, torques and rolling torques.
+    fn one_pair(
+        c: &PairConstants,
+        ki: &SphereKin,
+        kj: &SphereKin,
+        st: &mut ContactState,
+        dt: f64,
+    ) -> Option<PairResult> {
+        let d = ki.position - kj.position;
+        let (ri, rj) = (ki.radius, kj.radius);
+        let dist = d.norm_squared().sqrt();
+        let overlap = ri + rj - dist;
+        let n = if dist > 0.0 { d * (1.0 / dist) } else { Vec3::z() };
+        let (li, lj) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
+        let ai = ki.offset - n * li;
+        let aj = kj.offset + n * lj;
+        let vi = ki.velocity + ki.angular_velocity.cross(&ai);
+        let vj = kj.velocity + kj.angular_velocity.cross(&aj);
+        let (mi, mj) = (ki.mass, kj.mass);
+        let inp = ContactInput {
+            overlap,
+            normal: n,
+            relative_velocity: vi - vj,
+            r_star: ri * rj / (ri + rj),
+            m_star: mi * mj / (mi + mj),
+            dt,
+        };
+        let f = contact_force(c, &inp, st)?;
+        let roll = c.rolling_friction * f.elastic_normal_force.abs();
+        let nf = n.cross(&f.force);
+        Some(PairResult {
+            force: f.force,
+            ti: nf * li,
+            tj: nf * lj,
+            roll_i: roll * arm_length(&ki.offset, &-n, li),
+            roll_j: roll * arm_length(&kj.offset, &n, lj),
+            roll,
+            normal: n,
+            overlap,
+        })
+    }
+
+    fn same(a: &Option<PairResult>, b: &Option<PairResult>) -> bool {
+        match (a, b) {
+            (None, None) => true,
+            (Some(a), Some(b)) => {
+                a.force == b.force
+                    && a.ti == b.ti
+                    && a.tj == b.tj
+                    && a.roll_i.to_bits() == b.roll_i.to_bits()
+                    && a.roll_j.to_bits() == b.roll_j.to_bits()
+                    && a.roll.to_bits() == b.roll.to_bits()
+                    && a.normal == b.normal
+                    && a.overlap.to_bits() == b.overlap.to_bits()
+            }
+            _ => false,
+        }
+    }
+
+    #[test]
+    fn a_batch_gives_the_bits_of_the_one_pair_code_with_and_without_avx2() {
+        let s = paper_soil();
+        let dt = 1e-6;
+        let mut rng = Lcg(11);
+        for gamma in [0.0, 0.05] {
+            let p =
+                PairParams { restitution: 0.2, static_friction: 0.6, rolling_friction: 0.01, surface_energy: gamma };
+            let c = PairConstants::new(&s, &s, &p);
+            for wide in [true, false] {
+                let mut batch = PairBatch::boxed();
+                let mut cases = Vec::new();
+                for k in 0..BATCH {
+                    let centre = rng.vec(1e-2);
+                    let ki = sphere(&mut rng, centre, k % 3 == 0);
+                    // The second sphere touching the first, just apart, or (rarely) on its centre.
+                    let mut kj = sphere(&mut rng, centre, k % 4 == 0);
+                    let gap = (ki.radius + kj.radius) * (1.0 - 4e-3 * rng.next() + 1e-3);
+                    if k != 5 {
+                        kj.position -= rng.vec(1.0).normalize() * gap;
+                    }
+                    // A contact with history as a run leaves it, or a fresh one.
+                    let mut st = ContactState::default();
+                    if k % 7 != 0 {
+                        for _ in 0..3 {
+                            let _ = one_pair(&c, &ki, &kj, &mut st, dt);
+                        }
+                    }
+                    batch.push(k, &ki, &kj, &st);
+                    cases.push((ki, kj, st));
+                }
+                if wide {
+                    assert!(batch.evaluate(&c, dt, 0.5), "slot 5, on its partner's centre, raises the alarm");
+                    assert_eq!(batch.alarm.iter().take(BATCH).filter(|&&a| a).count(), 1, "and no other");
+                } else {
+                    evaluate_lanes(&mut batch, &c, dt, 0.5);
+                }
+                let (mut common, mut contacts) = (0, 0);
+                for (k, (ki, kj, st)) in cases.iter().enumerate() {
+                    assert_eq!(batch.pair(k), k);
+                    let (mut a, mut b) = (*st, *st);
+                    let want = one_pair(&c, ki, kj, &mut a, dt);
+                    common += usize::from(batch.ok[k]);
+                    let got = batch.result(k, &c, &mut b, dt);
+                    contacts += usize::from(got.is_some());
+                    assert!(same(&got, &want), "slot {k} (γ = {gamma}, AVX2 {wide})");
+                    assert_eq!(a, b, "slot {k}: the state");
+                }
+                assert!(common > BATCH / 2, "most pairs take the branch-free law ({common})");
+                assert!(contacts < BATCH, "some pairs are apart ({contacts})");
+            }
+        }
+    }
+}
