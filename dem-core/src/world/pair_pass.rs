@@ -13,8 +13,8 @@
 //!
 //! Within a block, the pairs that may touch are gathered into a [`PairBatch`] and evaluated many
 //! at a time in vector lanes; their forces are then added up in list order as before, with the
-//! same bits (measured on the peer benchmark, 20,000 spheres on one thread: 1.25–1.36 times the
-//! rate of the pass that evaluated one pair at a time).
+//! same bits. Measured on the peer benchmark (20,000 spheres, 1 and 2 threads), that ran at
+//! 1.18–1.39 times the rate of the pass that evaluated one pair at a time.
 
 use super::pair_batch::PairBatch;
 use super::{PairOut, SphereKin};
