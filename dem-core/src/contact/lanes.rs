@@ -168,20 +168,9 @@ pub fn law<const ADHESIVE: bool>(c: &PairConstants, dt: f64, inp: &LaneInput) ->
 mod tests {
     use super::*;
     use crate::contact::{ContactInput, ContactState, contact_force};
+    use crate::factory::SplitMix64;
     use crate::material::{PairParams, paper_soil};
     use crate::math::Vec3;
-
-    /// A small deterministic generator, so the test needs no crate.
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (self.0 >> 11) as f64 / (1u64 << 53) as f64
-        }
-        fn sym(&mut self) -> f64 {
-            2.0 * self.next() - 1.0
-        }
-    }
 
     fn arr(v: Vec3) -> [f64; 3] {
         [v.x, v.y, v.z]
@@ -190,7 +179,7 @@ mod tests {
     #[test]
     fn the_branch_free_law_gives_the_contact_laws_bits_and_flags_the_rest() {
         let s = paper_soil();
-        let mut rng = Lcg(7);
+        let mut rng = SplitMix64::new(7);
         for gamma in [0.0, 0.02, 0.3] {
             let p =
                 PairParams { restitution: 0.3, static_friction: 0.5, rolling_friction: 0.01, surface_energy: gamma };
@@ -198,20 +187,31 @@ mod tests {
             let (mut common, mut flagged) = (0, 0);
             for _ in 0..2000 {
                 let inp = ContactInput {
-                    overlap: 4e-6 * rng.next() - 0.4e-6,
-                    normal: Vec3::new(rng.sym(), rng.sym(), rng.sym()).normalize(),
-                    relative_velocity: Vec3::new(rng.sym(), rng.sym(), rng.sym()) * 0.01,
-                    r_star: 1e-3 * (0.5 + rng.next()),
-                    m_star: 1e-5 * (0.5 + rng.next()),
+                    overlap: 4e-6 * rng.next_f64() - 0.4e-6,
+                    normal: Vec3::new(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0))
+                        .normalize(),
+                    relative_velocity: Vec3::new(
+                        rng.uniform(-1.0, 1.0),
+                        rng.uniform(-1.0, 1.0),
+                        rng.uniform(-1.0, 1.0),
+                    ) * 0.01,
+                    r_star: 1e-3 * (0.5 + rng.next_f64()),
+                    m_star: 1e-5 * (0.5 + rng.next_f64()),
                     dt: 1e-6,
                 };
                 // A contact formed earlier, last evaluated a little apart from this step (as in a
                 // run), with some tangential history; or, now and then, a fresh or a cold one.
                 let mut st = ContactState::default();
                 let _ = contact_force(&c, &ContactInput { overlap: 1e-6, ..inp }, &mut st);
-                let _ = contact_force(&c, &ContactInput { overlap: inp.overlap + 2e-9 * rng.sym(), ..inp }, &mut st);
-                st.tangential = Vec3::new(rng.sym(), rng.sym(), rng.sym()) * 1e-7 * rng.next();
-                match rng.next() {
+                let _ = contact_force(
+                    &c,
+                    &ContactInput { overlap: inp.overlap + 2e-9 * rng.uniform(-1.0, 1.0), ..inp },
+                    &mut st,
+                );
+                st.tangential = Vec3::new(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0))
+                    * 1e-7
+                    * rng.next_f64();
+                match rng.next_f64() {
                     x if x < 0.05 => st = ContactState::default(),
                     x if x < 0.1 => st.root_contact_radius = 0.0,
                     _ => {}

@@ -363,31 +363,25 @@ fn evaluate_all<const ADHESIVE: bool>(b: &mut PairBatch, c: &PairConstants, dt: 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::factory::SplitMix64;
     use crate::material::{PairParams, paper_soil};
     use crate::world::pair_pass::arm_length;
 
-    /// A small deterministic generator, so the test needs no crate.
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (self.0 >> 11) as f64 / (1u64 << 53) as f64
-        }
-        fn vec(&mut self, scale: f64) -> Vec3 {
-            Vec3::new(2.0 * self.next() - 1.0, 2.0 * self.next() - 1.0, 2.0 * self.next() - 1.0) * scale
-        }
+    /// A vector with components uniform in ±`scale`.
+    fn vector(rng: &mut SplitMix64, scale: f64) -> Vec3 {
+        Vec3::new(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)) * scale
     }
 
-    fn sphere(rng: &mut Lcg, position: Vec3, clump: bool) -> SphereKin {
-        let radius = 1e-3 * (0.8 + 0.4 * rng.next());
+    fn sphere(rng: &mut SplitMix64, position: Vec3, clump: bool) -> SphereKin {
+        let radius = 1e-3 * (0.8 + 0.4 * rng.next_f64());
         SphereKin {
             position,
             radius,
-            velocity: rng.vec(0.05),
-            mass: 8e-6 * (0.5 + rng.next()),
-            angular_velocity: rng.vec(20.0),
+            velocity: vector(rng, 0.05),
+            mass: 8e-6 * (0.5 + rng.next_f64()),
+            angular_velocity: vector(rng, 20.0),
             material: 0,
-            offset: if clump { rng.vec(1e-3) } else { Vec3::zeros() },
+            offset: if clump { vector(rng, 1e-3) } else { Vec3::zeros() },
         }
     }
 
@@ -454,7 +448,7 @@ mod tests {
     fn a_batch_gives_the_bits_of_the_one_pair_code_with_and_without_avx2() {
         let s = paper_soil();
         let dt = 1e-6;
-        let mut rng = Lcg(11);
+        let mut rng = SplitMix64::new(11);
         for gamma in [0.0, 0.05] {
             let p =
                 PairParams { restitution: 0.2, static_friction: 0.6, rolling_friction: 0.01, surface_energy: gamma };
@@ -463,13 +457,13 @@ mod tests {
                 let mut batch = PairBatch::boxed();
                 let mut cases = Vec::new();
                 for k in 0..BATCH {
-                    let centre = rng.vec(1e-2);
+                    let centre = vector(&mut rng, 1e-2);
                     let ki = sphere(&mut rng, centre, k % 3 == 0);
                     // The second sphere touching the first, just apart, or (rarely) on its centre.
                     let mut kj = sphere(&mut rng, centre, k % 4 == 0);
-                    let gap = (ki.radius + kj.radius) * (1.0 - 4e-3 * rng.next() + 1e-3);
+                    let gap = (ki.radius + kj.radius) * (1.0 - 4e-3 * rng.next_f64() + 1e-3);
                     if k != 5 {
-                        kj.position -= rng.vec(1.0).normalize() * gap;
+                        kj.position -= vector(&mut rng, 1.0).normalize() * gap;
                     }
                     // A contact with history as a run leaves it, or a fresh one.
                     let mut st = ContactState::default();
