@@ -174,15 +174,15 @@ impl PairBatch {
         self.len = 0;
     }
 
-    /// Adds pair `pair` (an index into the block's pairs) of spheres `ki` and `kj`, with its
-    /// contact state as it is now.
+    /// Adds pair `pair` (an index into the block's pairs) of spheres `ki` and `kj`, whose
+    /// centres are `d` = centre i − centre j apart (the screening has it), with its contact state
+    /// as it is now.
     #[inline(always)]
-    pub fn push(&mut self, pair: usize, ki: &SphereKin, kj: &SphereKin, state: &ContactState) {
+    pub fn push(&mut self, pair: usize, ki: &SphereKin, kj: &SphereKin, d: &Vec3, state: &ContactState) {
         let k = self.len;
         assert!(k < BATCH, "pair batch full");
         self.len += 1;
         self.pair[k] = pair as u32;
-        let d = ki.position - kj.position;
         for c in 0..3 {
             self.d[c][k] = d[c];
             self.vi[c][k] = ki.velocity[c];
@@ -472,7 +472,7 @@ mod tests {
                             let _ = one_pair(&c, &ki, &kj, &mut st, dt);
                         }
                     }
-                    batch.push(k, &ki, &kj, &st);
+                    batch.push(k, &ki, &kj, &(ki.position - kj.position), &st);
                     cases.push((ki, kj, st));
                 }
                 if wide {

@@ -119,7 +119,7 @@ impl PairPass<'_> {
                     self.apply(&mut batch, batch_constants, base, pairs, states, outs, touches, sums);
                 }
                 batch_constants = ci;
-                batch.push(k, ki, kj, &states[k]);
+                batch.push(k, ki, kj, &d, &states[k]);
             }
             if !batch.is_empty() {
                 self.apply(&mut batch, batch_constants, base, pairs, states, outs, touches, sums);
