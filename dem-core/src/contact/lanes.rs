@@ -77,6 +77,16 @@ pub fn pick(m: bool, x: f64, y: f64) -> f64 {
     if m { x } else { y }
 }
 
+/// `[f(0), f(1), f(2)]`, written out. Not `[0, 1, 2].map(f)`: the array's `map` goes through a
+/// generic helper that the compiler may leave out of line, depending on how the crate is split
+/// into code-generation units, and a call in the loop stops it from being vectorised (measured:
+/// an unrelated change elsewhere in the crate left the batch loop scalar and the whole step 1.5
+/// times slower).
+#[inline(always)]
+pub fn each(f: impl Fn(usize) -> f64) -> [f64; 3] {
+    [f(0), f(1), f(2)]
+}
+
 /// (x·x + y·y) + z·z, as nalgebra's dot product.
 #[inline(always)]
 pub fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
@@ -137,8 +147,8 @@ pub fn law<const ADHESIVE: bool>(c: &PairConstants, dt: f64, inp: &LaneInput) ->
     let now2 = dot(p, p);
     let stretch = (old2 / now2).sqrt();
     let (turn, keep) = (old2 > 0.0, now2 > 0.0);
-    let t = [0, 1, 2].map(|i| pick(turn, pick(keep, p[i] * stretch, 0.0), t[i]) + v_t[i] * dt);
-    let spring = t.map(|x| -x * s_t);
+    let t = each(|i| pick(turn, pick(keep, p[i] * stretch, 0.0), t[i]) + v_t[i] * dt);
+    let spring = each(|i| -t[i] * s_t);
     let limit = c.static_friction * f_el.abs();
     let limit2 = limit * limit;
     let spring2 = dot(spring, spring);
@@ -147,19 +157,19 @@ pub fn law<const ADHESIVE: bool>(c: &PairConstants, dt: f64, inp: &LaneInput) ->
     let scale = limit / spring2.sqrt();
     // Otherwise spring and damping, capped too.
     let coef = c.damping * root_n * c.shear_ratio;
-    let total = [0, 1, 2].map(|i| spring[i] - v_t[i] * coef);
+    let total = each(|i| spring[i] - v_t[i] * coef);
     let norm2 = dot(total, total);
     let cap = norm2 > limit2;
     let cut = limit / norm2.sqrt();
-    let f_t = [0, 1, 2].map(|i| pick(slide, spring[i] * scale, pick(cap, total[i] * cut, total[i])));
+    let f_t = each(|i| pick(slide, spring[i] * scale, pick(cap, total[i] * cut, total[i])));
     LaneOutput {
         ok: common & solved,
-        force: [0, 1, 2].map(|i| n[i] * f_n + f_t[i]),
+        force: each(|i| n[i] * f_n + f_t[i]),
         normal_force: f_n,
         elastic_normal_force: f_el,
         contact_radius: a,
         sliding: slide | cap,
-        tangential: t.map(|x| pick(slide, x * scale, x)),
+        tangential: each(|i| pick(slide, t[i] * scale, t[i])),
         root_contact_radius: root_a,
     }
 }

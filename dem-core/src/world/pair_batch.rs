@@ -13,7 +13,7 @@
 //! result is read.
 
 use super::SphereKin;
-use crate::contact::lanes::{self, LaneInput, cross, dot, pick};
+use crate::contact::lanes::{self, LaneInput, cross, dot, each, pick};
 use crate::contact::{ContactInput, ContactState, PairConstants, contact_force};
 use crate::math::Vec3;
 
@@ -212,11 +212,11 @@ impl PairBatch {
         let n = [pick(far, d[0] * inv, 0.0), pick(far, d[1] * inv, 0.0), pick(far, d[2] * inv, 1.0)];
         let (li, lj) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
         let (oi, oj) = (at(&self.oi), at(&self.oj));
-        let ai = [0, 1, 2].map(|c| oi[c] - n[c] * li);
-        let aj = [0, 1, 2].map(|c| oj[c] + n[c] * lj);
+        let ai = each(|c| oi[c] - n[c] * li);
+        let aj = each(|c| oj[c] + n[c] * lj);
         let (wi, wj) = (cross(at(&self.wi), ai), cross(at(&self.wj), aj));
         let (vi, vj) = (at(&self.vi), at(&self.vj));
-        let v = [0, 1, 2].map(|c| (vi[c] + wi[c]) - (vj[c] + wj[c]));
+        let v = each(|c| (vi[c] + wi[c]) - (vj[c] + wj[c]));
         let (mi, mj) = (self.mi[k], self.mj[k]);
         Geometry {
             overlap,
@@ -299,8 +299,8 @@ impl PairBatch {
     /// Writes one pair's results into slot `k`.
     #[inline(always)]
     fn store(&mut self, k: usize, g: &Geometry, force: [f64; 3], m: &Moments) {
-        for (c, f) in force.into_iter().enumerate() {
-            self.force[c][k] = f;
+        for c in 0..3 {
+            self.force[c][k] = force[c];
             self.ti[c][k] = m.ti[c];
             self.tj[c][k] = m.tj[c];
             self.n[c][k] = g.n[c];
@@ -319,7 +319,7 @@ fn moments(g: &Geometry, rolling_friction: f64, force: [f64; 3], elastic_normal_
     let nf = cross(g.n, force);
     let arm_i = pick(g.plain_i, g.li, dot(g.ai, g.ai).sqrt());
     let arm_j = pick(g.plain_j, g.lj, dot(g.aj, g.aj).sqrt());
-    Moments { ti: nf.map(|x| x * g.li), tj: nf.map(|x| x * g.lj), roll_i: roll * arm_i, roll_j: roll * arm_j, roll }
+    Moments { ti: each(|c| nf[c] * g.li), tj: each(|c| nf[c] * g.lj), roll_i: roll * arm_i, roll_j: roll * arm_j, roll }
 }
 
 #[cfg(target_arch = "x86_64")]

@@ -94,9 +94,9 @@ impl PairPass<'_> {
             (st, o, t, su) = (st_r, o_r, t_r, su_r);
             tasks.push((b * block, &pairs[range], st_b, o_b, t_b, su_b));
         }
-        tasks.into_par_iter().for_each(|(base, pairs, states, outs, touches, sums)| {
+        // One batch per rayon job, reused from task to task (each task leaves it empty).
+        tasks.into_par_iter().for_each_init(PairBatch::boxed, |batch, (base, pairs, states, outs, touches, sums)| {
             sums.fill(SphereSum::default());
-            let mut batch = PairBatch::boxed();
             // The constants of the batch's pairs.
             let mut batch_constants = usize::MAX;
             for (k, p) in pairs.iter().enumerate() {
@@ -116,13 +116,13 @@ impl PairPass<'_> {
                     continue;
                 }
                 if batch.is_full() || (ci != batch_constants && !batch.is_empty()) {
-                    self.apply(&mut batch, batch_constants, base, pairs, states, outs, touches, sums);
+                    self.apply(batch, batch_constants, base, pairs, states, outs, touches, sums);
                 }
                 batch_constants = ci;
                 batch.push(k, ki, kj, &d, &states[k]);
             }
             if !batch.is_empty() {
-                self.apply(&mut batch, batch_constants, base, pairs, states, outs, touches, sums);
+                self.apply(batch, batch_constants, base, pairs, states, outs, touches, sums);
             }
         });
     }
