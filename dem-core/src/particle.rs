@@ -78,7 +78,7 @@ impl Bodies {
     }
 
     /// Angular velocity from angular momentum: ω = R·I⁻¹·Rᵀ·L.
-    #[inline]
+    #[inline(always)]
     pub fn omega_from_momentum(q: &Quat, inertia: &Vec3, l: &Vec3) -> Vec3 {
         // Spheres (and other isotropic bodies) need no rotation to the body frame.
         if Self::isotropic(inertia) {
