@@ -6,6 +6,7 @@
 //! per body in a fixed order, with no atomics or thread-local sums, so 1 and 2 threads give
 //! bit-identical states.
 
+mod opening_pass;
 mod pair_batch;
 mod pair_pass;
 mod phase_times;
@@ -21,6 +22,7 @@ use crate::outcome::RunOutcome;
 use crate::particle::{Bodies, Spheres};
 use crate::timestep::{DEFAULT_FRACTION, rayleigh};
 use crate::wall::{FarMarks, Pose, Wall};
+use opening_pass::{Chunk, OpeningPass};
 use pair_pass::{PairPass, SphereSum, arm_length};
 pub use phase_times::PhaseTimes;
 use rayon::prelude::*;
@@ -208,10 +210,13 @@ pub struct World {
 
 /// Half a kick of one body: velocity and angular momentum by `h` times its force and torque, with
 /// rolling friction (magnitude `roll` along −ω̂) that may stop a spin but never reverse it. False
-/// when the new velocities are not finite.
+/// when the new velocities are not finite. `INLINE_SPIN`: the general spin kick of a clump is
+/// compiled into the caller instead of called. The gather's closing kick always inlines it
+/// (measured: the quick repose trial took 3 % less time, the bench's gather no more); the opening
+/// pass inlines it only for chunks with clumps ([`opening_pass`]).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn half_kick(
+fn half_kick<const INLINE_SPIN: bool>(
     h: f64,
     v: &mut Vec3,
     l: &mut Vec3,
@@ -227,10 +232,18 @@ fn half_kick(
     let l_new = *l + t * h;
     if Bodies::isotropic(inertia) {
         half_kick_spin_isotropic(h, l_new, l, w, roll, inertia.x);
-    } else {
+    } else if INLINE_SPIN {
         half_kick_spin(h, l_new, l, w, q, roll, inertia);
+    } else {
+        half_kick_spin_call(h, l_new, l, w, q, roll, inertia);
     }
     (v.sum() + w.sum()).is_finite()
+}
+
+/// [`half_kick_spin`] behind a call.
+#[inline(never)]
+fn half_kick_spin_call(h: f64, l_new: Vec3, l: &mut Vec3, w: &mut Vec3, q: &Quat, roll: f64, inertia: &Vec3) {
+    half_kick_spin(h, l_new, l, w, q, roll, inertia);
 }
 
 /// The spin half of [`half_kick`] for an isotropic body (every sphere): ω ∥ L, so the brake is a
@@ -255,7 +268,7 @@ fn half_kick_spin_isotropic(h: f64, l_new: Vec3, l: &mut Vec3, w: &mut Vec3, rol
 }
 
 /// The spin half of [`half_kick`] for a body with distinct principal moments.
-#[inline(never)]
+#[inline(always)]
 fn half_kick_spin(h: f64, mut l_new: Vec3, l: &mut Vec3, w: &mut Vec3, q: &Quat, roll: f64, inertia: &Vec3) {
     if roll > 0.0
         && let Some(w_hat) = unit(w)
@@ -1016,7 +1029,7 @@ impl World {
                     *torque = t;
                     *roll = r;
                     if let Some(h) = kick
-                        && !half_kick(h, vel, mom, omega, q, &f, &t, r, *mass, inertia)
+                        && !half_kick::<true>(h, vel, mom, omega, q, &f, &t, r, *mass, inertia)
                     {
                         alarm.store(true, Ordering::Relaxed);
                     }
@@ -1063,7 +1076,22 @@ impl World {
             (xs, ks) = (x_r, k_r);
             spheres.push((lo, x_c, k_c));
         }
-        let (force, torque, roll, mass, inertia) = (&b.force, &b.torque, &b.rolling_torque, &b.mass, &b.inertia);
+        let pass = OpeningPass {
+            h,
+            dt,
+            force: &b.force,
+            torque: &b.torque,
+            roll: &b.rolling_torque,
+            mass: &b.mass,
+            inertia: &b.inertia,
+            body_spheres: bs,
+            sphere_body: sbody,
+            offset,
+            radius,
+            material,
+            neighbors: nl,
+            alarm,
+        };
         b.velocity
             .par_chunks_mut(BODY_CHUNK)
             .zip(b.angular_momentum.par_chunks_mut(BODY_CHUNK))
@@ -1072,36 +1100,18 @@ impl World {
             .zip(b.position.par_chunks_mut(BODY_CHUNK))
             .zip(spheres.into_par_iter())
             .enumerate()
-            .map(|(c, (((((vs, ls), ws), qs), xs), (lo, sx, sk)))| {
-                let mut moved = false;
-                for k in 0..vs.len() {
-                    let bi = c * BODY_CHUNK + k;
-                    let (v, l, w, q, x) = (&mut vs[k], &mut ls[k], &mut ws[k], &mut qs[k], &mut xs[k]);
-                    let (m, inertia) = (mass[bi], &inertia[bi]);
-                    if !half_kick(h, v, l, w, q, &force[bi], &torque[bi], roll[bi], m, inertia) {
-                        alarm.store(true, Ordering::Relaxed);
-                    }
-                    *x += *v * dt;
-                    // q̇ = ½(0, ω)⊗q, one step and renormalised: no trigonometry per body and step.
-                    let hq = 0.5 * dt;
-                    let qi = q.into_inner();
-                    let dq = nalgebra::Quaternion::new(0.0, w.x * hq, w.y * hq, w.z * hq) * qi;
-                    let qn = qi + dq;
-                    *q = Quat::new_unchecked(qn * inverse_norm(qn.norm_squared()));
-                    // An isotropic body's ω = L/I does not depend on its orientation: the kick
-                    // has already set it.
-                    if !Bodies::isotropic(inertia) {
-                        *w = Bodies::omega_from_momentum(q, inertia, l);
-                    }
-                    for s in bs[bi] as usize..bs[bi + 1] as usize {
-                        debug_assert_eq!(sbody[s] as usize, bi);
-                        let kin = SphereKin::placed(q, x, v, m, w, &offset[s], radius[s], material[s]);
-                        sx[s - lo] = kin.position;
-                        moved |= nl.moved_too_far(s, &kin.position);
-                        sk[s - lo] = kin;
-                    }
-                }
-                moved
+            .map(|(c, (((((velocity, momentum), omega), orientation), position), (lo, sphere_position, kin)))| {
+                pass.chunk(Chunk {
+                    base: c * BODY_CHUNK,
+                    velocity,
+                    momentum,
+                    omega,
+                    orientation,
+                    position,
+                    lo,
+                    sphere_position,
+                    kin,
+                })
             })
             .reduce(|| false, |a, c| a || c)
     }

@@ -297,6 +297,9 @@ impl PairBatch {
     }
 
     /// Writes one pair's results into slot `k`.
+    // A plain index, not an iterator over `force`: see `lanes::each` for why iterator helpers are
+    // kept out of the batch loop.
+    #[allow(clippy::needless_range_loop)]
     #[inline(always)]
     fn store(&mut self, k: usize, g: &Geometry, force: [f64; 3], m: &Moments) {
         for c in 0..3 {

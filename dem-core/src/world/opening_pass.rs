@@ -1,0 +1,107 @@
+//! The opening pass of a step over the bodies: the half kick with the last step's forces, the
+//! drift of positions and orientations, and the placing of each body's spheres at its new pose
+//! (with the pair pass's packed records), chunk by chunk.
+//!
+//! A chunk of plain spheres runs a loop whose clump kick stays behind a call, and a chunk with
+//! clumps one with that kick inlined. Inlined in the one loop for both, the clump code made the
+//! spheres' kicks slower (4 % of a bench step); behind a call, it made the clumps' slower (the
+//! quick repose trial took 7 % more time). Both loops do the same operations in the same order.
+
+use super::{SphereKin, half_kick, inverse_norm};
+use crate::math::{Quat, Vec3};
+use crate::neighbor::NeighborList;
+use crate::particle::Bodies;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// What the pass reads, for every body and sphere.
+pub(super) struct OpeningPass<'a> {
+    /// The half kick's time, s.
+    pub h: f64,
+    /// The drift's time step, s.
+    pub dt: f64,
+    /// The bodies' forces (N), torques (N·m), rolling-torque magnitudes (N·m), masses (kg) and
+    /// principal moments (kg·m²).
+    pub force: &'a [Vec3],
+    pub torque: &'a [Vec3],
+    pub roll: &'a [f64],
+    pub mass: &'a [f64],
+    pub inertia: &'a [Vec3],
+    /// First sphere of each body, length bodies + 1.
+    pub body_spheres: &'a [u32],
+    /// The spheres' bodies, offsets in the body frame (m), radii (m) and materials.
+    pub sphere_body: &'a [u32],
+    pub offset: &'a [Vec3],
+    pub radius: &'a [f64],
+    pub material: &'a [u16],
+    /// Says whether a sphere has moved too far since the last list build.
+    pub neighbors: &'a NeighborList,
+    /// Raised when a new velocity is not finite.
+    pub alarm: &'a AtomicBool,
+}
+
+/// One chunk of bodies, from body `base`, and their spheres, from sphere `lo`.
+pub(super) struct Chunk<'a> {
+    pub base: usize,
+    pub velocity: &'a mut [Vec3],
+    pub momentum: &'a mut [Vec3],
+    pub omega: &'a mut [Vec3],
+    pub orientation: &'a mut [Quat],
+    pub position: &'a mut [Vec3],
+    pub lo: usize,
+    pub sphere_position: &'a mut [Vec3],
+    pub kin: &'a mut [SphereKin],
+}
+
+impl OpeningPass<'_> {
+    /// Kicks, drifts and places one chunk; true when some sphere has moved more than half the
+    /// skin since the last list build.
+    pub fn chunk(&self, c: Chunk) -> bool {
+        let n = c.velocity.len();
+        if self.inertia[c.base..c.base + n].iter().all(Bodies::isotropic) {
+            self.run::<false>(c)
+        } else {
+            self.with_clumps(c)
+        }
+    }
+
+    /// [`OpeningPass::run`] with the clump kick inlined, in a function of its own.
+    #[inline(never)]
+    fn with_clumps(&self, c: Chunk) -> bool {
+        self.run::<true>(c)
+    }
+
+    #[inline(always)]
+    fn run<const INLINE_SPIN: bool>(&self, c: Chunk) -> bool {
+        let (h, dt) = (self.h, self.dt);
+        let mut moved = false;
+        for k in 0..c.velocity.len() {
+            let bi = c.base + k;
+            let (v, l, w, q, x) =
+                (&mut c.velocity[k], &mut c.momentum[k], &mut c.omega[k], &mut c.orientation[k], &mut c.position[k]);
+            let (m, inertia) = (self.mass[bi], &self.inertia[bi]);
+            if !half_kick::<INLINE_SPIN>(h, v, l, w, q, &self.force[bi], &self.torque[bi], self.roll[bi], m, inertia) {
+                self.alarm.store(true, Ordering::Relaxed);
+            }
+            *x += *v * dt;
+            // q̇ = ½(0, ω)⊗q, one step and renormalised: no trigonometry per body and step.
+            let hq = 0.5 * dt;
+            let qi = q.into_inner();
+            let dq = nalgebra::Quaternion::new(0.0, w.x * hq, w.y * hq, w.z * hq) * qi;
+            let qn = qi + dq;
+            *q = Quat::new_unchecked(qn * inverse_norm(qn.norm_squared()));
+            // An isotropic body's ω = L/I does not depend on its orientation: the kick has
+            // already set it.
+            if !Bodies::isotropic(inertia) {
+                *w = Bodies::omega_from_momentum(q, inertia, l);
+            }
+            for s in self.body_spheres[bi] as usize..self.body_spheres[bi + 1] as usize {
+                debug_assert_eq!(self.sphere_body[s] as usize, bi);
+                let kin = SphereKin::placed(q, x, v, m, w, &self.offset[s], self.radius[s], self.material[s]);
+                c.sphere_position[s - c.lo] = kin.position;
+                moved |= self.neighbors.moved_too_far(s, &kin.position);
+                c.kin[s - c.lo] = kin;
+            }
+        }
+        moved
+    }
+}
