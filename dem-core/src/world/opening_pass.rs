@@ -70,6 +70,8 @@ impl OpeningPass<'_> {
         self.run::<true>(c)
     }
 
+    /// The chunk's bodies in order, each kicked, drifted and placed (`INLINE_SPIN` as in
+    /// [`half_kick`]).
     #[inline(always)]
     fn run<const INLINE_SPIN: bool>(&self, c: Chunk) -> bool {
         let (h, dt) = (self.h, self.dt);
