@@ -22,13 +22,17 @@ use crate::contact::{ContactState, PairConstants};
 use crate::math::Vec3;
 use crate::neighbor::NeighborList;
 use crate::prefetch::prefetch;
-use rayon::prelude::*;
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// How many pairs ahead the pass asks for the second sphere's record: enough to cover a load from
 /// main memory behind the force of the pairs in between, few enough that the line is still in
 /// the first-level cache when its pair comes.
 const PREFETCH_AHEAD: usize = 8;
+
+/// Listed pairs screened per run before their candidates are pushed: enough that the pushes'
+/// loop is long, few enough that the run's records are still in the first-level cache.
+const SCREEN: usize = 64;
 
 /// One sphere's sphere–sphere contact sums this step: a cache line, in the block that owns it.
 #[derive(Debug, Clone, Copy, Default)]
@@ -50,6 +54,10 @@ pub(super) struct SphereSum {
 pub(super) fn arm_length(offset: &Vec3, toward: &Vec3, lever: f64) -> f64 {
     if *offset == Vec3::zeros() { lever } else { (offset + toward * lever).norm() }
 }
+
+/// One block's work: its first sphere, its pairs, and their states, records and touch flags,
+/// and its spheres' sums.
+type Task<'a> = (usize, &'a [[u32; 2]], &'a mut [ContactState], &'a mut [PairOut], &'a mut [bool], &'a mut [SphereSum]);
 
 /// What the pass reads.
 pub(super) struct PairPass<'a> {
@@ -82,7 +90,7 @@ impl PairPass<'_> {
         let block = *block;
         // Each block's pairs, states, records and sums: disjoint pieces, one task each.
         let (mut st, mut o, mut t, mut su) = (&mut state[..], &mut out[..], &mut touch[..], &mut sums[..]);
-        let mut tasks = Vec::with_capacity(block_pairs.len());
+        let mut tasks: Vec<Task<'_>> = Vec::with_capacity(block_pairs.len());
         for b in 0..block_pairs.len().saturating_sub(1) {
             let range = block_pairs[b] as usize..block_pairs[b + 1] as usize;
             let len = range.len();
@@ -94,23 +102,68 @@ impl PairPass<'_> {
             (st, o, t, su) = (st_r, o_r, t_r, su_r);
             tasks.push((b * block, &pairs[range], st_b, o_b, t_b, su_b));
         }
-        // One batch per rayon job, reused from task to task (each task leaves it empty).
-        tasks.into_par_iter().for_each_init(PairBatch::boxed, |batch, (base, pairs, states, outs, touches, sums)| {
-            sums.fill(SphereSum::default());
-            // The constants of the batch's pairs.
-            let mut batch_constants = usize::MAX;
-            for (k, p) in pairs.iter().enumerate() {
+        // The blocks go to the threads largest first, from one queue: rayon's halving of the
+        // list in order left one thread idle at the end of the pass for up to a block's time,
+        // the blocks being as unequal as the parts of the pile they cover. Which thread takes a
+        // block does not change what it computes.
+        let threads = rayon::current_num_threads();
+        if threads == 1 {
+            let mut batch = PairBatch::boxed();
+            for task in tasks {
+                self.block(&mut batch, task);
+            }
+            return;
+        }
+        tasks.sort_by_key(|t| std::cmp::Reverse(t.1.len()));
+        let queue = Mutex::new(tasks.into_iter());
+        rayon::scope(|s| {
+            for _ in 0..threads {
+                s.spawn(|_| {
+                    let mut batch = PairBatch::boxed();
+                    loop {
+                        let next = queue.lock().expect("no task panicked").next();
+                        let Some(task) = next else { break };
+                        self.block(&mut batch, task);
+                    }
+                });
+            }
+        });
+    }
+
+    /// One block's pairs, from sphere `base`, into its sums (and records), with a batch that it
+    /// leaves empty.
+    fn block(&self, batch: &mut PairBatch, task: Task<'_>) {
+        let (base, pairs, states, outs, touches, sums) = task;
+        sums.fill(SphereSum::default());
+        // The constants of the batch's pairs.
+        let mut batch_constants = usize::MAX;
+        // The pairs that may touch, a run of the list at a time: whether a listed pair
+        // touches is close to a coin toss, so a branch on it was mispredicted about as often
+        // as taken. Each pair's index is written and the count advanced by the test instead,
+        // and the pushes then run over the list of candidates.
+        let mut candidates = [0u32; SCREEN];
+        for run in (0..pairs.len()).step_by(SCREEN) {
+            let end = (run + SCREEN).min(pairs.len());
+            let mut count = 0;
+            for k in run..end {
                 if let Some(ahead) = pairs.get(k + PREFETCH_AHEAD) {
                     // Its first line (centre, radius): all a pair that is not touching reads.
                     prefetch(&self.kin[ahead[1] as usize]);
                 }
                 touches[k] = false;
+                let p = &pairs[k];
                 let (ki, kj) = (&self.kin[p[0] as usize], &self.kin[p[1] as usize]);
                 let d = ki.position - kj.position;
                 let (ri, rj) = (ki.radius, kj.radius);
-                if !states[k].formed() && d.norm_squared() >= (ri + rj) * (ri + rj) {
-                    continue;
-                }
+                // Written as the negation of "apart" so that a NaN distance is a candidate.
+                let apart = d.norm_squared() >= (ri + rj) * (ri + rj);
+                candidates[count] = k as u32;
+                count += usize::from(states[k].formed() | !apart);
+            }
+            for &k in &candidates[..count] {
+                let k = k as usize;
+                let p = &pairs[k];
+                let (ki, kj) = (&self.kin[p[0] as usize], &self.kin[p[1] as usize]);
                 let ci = ki.material as usize * self.nmat + kj.material as usize;
                 if self.constants[ci].is_none() {
                     continue;
@@ -119,12 +172,12 @@ impl PairPass<'_> {
                     self.apply(batch, batch_constants, base, pairs, states, outs, touches, sums);
                 }
                 batch_constants = ci;
-                batch.push(k, ki, kj, &d, &states[k]);
+                batch.push(k, ki, kj, &(ki.position - kj.position), &states[k]);
             }
-            if !batch.is_empty() {
-                self.apply(batch, batch_constants, base, pairs, states, outs, touches, sums);
-            }
-        });
+        }
+        if !batch.is_empty() {
+            self.apply(batch, batch_constants, base, pairs, states, outs, touches, sums);
+        }
     }
 
     /// Evaluates the pairs of `batch` (constants `ci`; slots name pairs by their index into
