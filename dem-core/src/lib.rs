@@ -5,6 +5,7 @@
 //! bit for bit. This crate has no async runtime and no HTTP: the worker drives it on its own
 //! thread pool.
 
+pub mod awake;
 pub mod bench;
 pub mod clump;
 pub mod contact;
@@ -24,6 +25,7 @@ pub mod timestep;
 pub mod wall;
 pub mod world;
 
+pub use awake::keep_awake;
 pub use error::{DemError, Result};
 pub use material::{Material, MaterialTable, PairParams};
 pub use outcome::RunOutcome;

@@ -1191,17 +1191,20 @@ impl World {
     }
 
     /// Runs until simulated time `until`, or until `stop` returns true (checked every step).
+    /// The pool's other threads poll for the steps' work meanwhile ([`crate::keep_awake`]).
     pub fn run_until(&mut self, until: f64, mut stop: impl FnMut(&World) -> bool) -> RunOutcome {
         let start = self.step;
-        while self.time + 0.5 * self.time_step() < until {
-            if let Err(out) = self.step() {
-                return out;
+        crate::keep_awake(|| {
+            while self.time + 0.5 * self.time_step() < until {
+                if let Err(out) = self.step() {
+                    return out;
+                }
+                if stop(self) {
+                    break;
+                }
             }
-            if stop(self) {
-                break;
-            }
-        }
-        RunOutcome::Finished { steps: self.step - start }
+            RunOutcome::Finished { steps: self.step - start }
+        })
     }
 
     /// Kinetic energy of all bodies, J.

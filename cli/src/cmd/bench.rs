@@ -109,12 +109,14 @@ fn measure(n: usize, threads: usize, args: &BenchArgs) -> Result<Row> {
         let mut outcome = "finished".to_string();
         let mut run = |steps: u64, w: &mut dem_core::World| -> f64 {
             let t = Instant::now();
-            for _ in 0..steps {
-                if let Err(o) = w.step() {
-                    outcome = format!("{o:?}");
-                    break;
+            dem_core::keep_awake(|| {
+                for _ in 0..steps {
+                    if let Err(o) = w.step() {
+                        outcome = format!("{o:?}");
+                        break;
+                    }
                 }
-            }
+            });
             t.elapsed().as_secs_f64()
         };
         let before = w.phase_times();

@@ -244,39 +244,42 @@ pub fn run_scenario(
     let mut rows = Schedule { t0, every: out.series_interval.unwrap_or(duration / 100.0), next: 0 };
     let mut frames = out.vtk.then(|| Schedule { t0, every: out.vtk_interval.unwrap_or(duration / 20.0), next: 0 });
     let clock = Instant::now();
-    let outcome = loop {
-        let row_due = rows.due(world.time, half);
-        let frame_due = frames.as_mut().is_some_and(|f| f.due(world.time, half));
-        // `step` reports divergence itself; this second look, only when something is to be
-        // written, makes sure no output ever holds a NaN.
-        if (row_due || frame_due)
-            && let Some(particle) = non_finite(world)
-        {
-            break RunOutcome::Diverged {
-                at_step: world.step,
-                particle,
-                reason: "non-finite position or velocity".into(),
-            };
-        }
-        if row_due {
-            series.write_row(world).map_err(io_err(&series_path))?;
-        }
-        if frame_due {
-            snapshots.write(world)?;
-        }
-        if world.time + half >= duration {
-            break RunOutcome::Finished { steps: world.step - start_step };
-        }
-        if let Err(o) = world.step() {
-            break o;
-        }
-        let p = RunProgress { world, duration, elapsed: clock.elapsed() };
-        match progress(&p) {
-            ControlFlow::Continue(()) => {}
-            ControlFlow::Break(Stop::Done) => break RunOutcome::Finished { steps: world.step - start_step },
-            ControlFlow::Break(Stop::Cancel) => break RunOutcome::Cancelled { at_step: world.step },
-        }
-    };
+    // The pool's other threads poll for the steps' work meanwhile (see `keep_awake`).
+    let outcome = crate::keep_awake(|| -> Result<RunOutcome, OutputError> {
+        Ok(loop {
+            let row_due = rows.due(world.time, half);
+            let frame_due = frames.as_mut().is_some_and(|f| f.due(world.time, half));
+            // `step` reports divergence itself; this second look, only when something is to be
+            // written, makes sure no output ever holds a NaN.
+            if (row_due || frame_due)
+                && let Some(particle) = non_finite(world)
+            {
+                break RunOutcome::Diverged {
+                    at_step: world.step,
+                    particle,
+                    reason: "non-finite position or velocity".into(),
+                };
+            }
+            if row_due {
+                series.write_row(world).map_err(io_err(&series_path))?;
+            }
+            if frame_due {
+                snapshots.write(world)?;
+            }
+            if world.time + half >= duration {
+                break RunOutcome::Finished { steps: world.step - start_step };
+            }
+            if let Err(o) = world.step() {
+                break o;
+            }
+            let p = RunProgress { world, duration, elapsed: clock.elapsed() };
+            match progress(&p) {
+                ControlFlow::Continue(()) => {}
+                ControlFlow::Break(Stop::Done) => break RunOutcome::Finished { steps: world.step - start_step },
+                ControlFlow::Break(Stop::Cancel) => break RunOutcome::Cancelled { at_step: world.step },
+            }
+        })
+    })?;
     if !matches!(outcome, RunOutcome::Diverged { .. }) {
         // The final state, when its interval was not due.
         if series.last_step != Some(world.step) {
