@@ -11,6 +11,7 @@ mod pair_batch;
 mod pair_pass;
 mod phase_times;
 mod reorder;
+mod tasks;
 
 use crate::contact::{ContactInput, ContactState, PairConstants, contact_force, rolling};
 use crate::domain::Domain;
@@ -29,6 +30,7 @@ use rayon::prelude::*;
 pub use reorder::DEFAULT_SORT_INTERVAL;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
+use tasks::for_each_task;
 
 /// Verlet skin as a fraction of the smallest sphere radius. A wider skin means fewer list builds
 /// and more listed pairs that are not touching; a quarter radius balances the two for packed beds
@@ -896,17 +898,22 @@ impl World {
         self.wall_push.resize(bd.force.len().div_ceil(BODY_CHUNK), Vec::new());
         // In chunks of bodies with a plain loop inside: zipping a dozen per-body iterators costs
         // more than the bookkeeping of a body without contacts.
-        bd.force
-            .par_chunks_mut(BODY_CHUNK)
-            .zip(bd.torque.par_chunks_mut(BODY_CHUNK))
-            .zip(bd.rolling_torque.par_chunks_mut(BODY_CHUNK))
-            .zip(self.wall_contacts.par_chunks_mut(BODY_CHUNK))
-            .zip(self.wall_push.par_iter_mut())
-            .zip(bd.velocity.par_chunks_mut(BODY_CHUNK))
-            .zip(bd.angular_momentum.par_chunks_mut(BODY_CHUNK))
-            .zip(bd.angular_velocity.par_chunks_mut(BODY_CHUNK))
+        let chunks: Vec<_> = bd
+            .force
+            .chunks_mut(BODY_CHUNK)
+            .zip(bd.torque.chunks_mut(BODY_CHUNK))
+            .zip(bd.rolling_torque.chunks_mut(BODY_CHUNK))
+            .zip(self.wall_contacts.chunks_mut(BODY_CHUNK))
+            .zip(self.wall_push.iter_mut())
+            .zip(bd.velocity.chunks_mut(BODY_CHUNK))
+            .zip(bd.angular_momentum.chunks_mut(BODY_CHUNK))
+            .zip(bd.angular_velocity.chunks_mut(BODY_CHUNK))
             .enumerate()
-            .for_each(|(chunk, (((((((forces, torques), rolls), contacts_), push), vels), moms), omegas))| {
+            .collect();
+        for_each_task(
+            chunks,
+            || (),
+            |_, (chunk, (((((((forces, torques), rolls), contacts_), push), vels), moms), omegas))| {
                 push.clear();
                 for k in 0..forces.len() {
                     let b = chunk * BODY_CHUNK + k;
@@ -1034,7 +1041,8 @@ impl World {
                         alarm.store(true, Ordering::Relaxed);
                     }
                 }
-            });
+            },
+        );
 
         t0 = PhaseTimes::lap(&mut self.times.bodies, t0);
         self.wall_force.iter_mut().for_each(|f| *f = Vec3::zeros());
@@ -1092,16 +1100,22 @@ impl World {
             neighbors: nl,
             alarm,
         };
-        b.velocity
-            .par_chunks_mut(BODY_CHUNK)
-            .zip(b.angular_momentum.par_chunks_mut(BODY_CHUNK))
-            .zip(b.angular_velocity.par_chunks_mut(BODY_CHUNK))
-            .zip(b.orientation.par_chunks_mut(BODY_CHUNK))
-            .zip(b.position.par_chunks_mut(BODY_CHUNK))
-            .zip(spheres.into_par_iter())
+        let chunks: Vec<_> = b
+            .velocity
+            .chunks_mut(BODY_CHUNK)
+            .zip(b.angular_momentum.chunks_mut(BODY_CHUNK))
+            .zip(b.angular_velocity.chunks_mut(BODY_CHUNK))
+            .zip(b.orientation.chunks_mut(BODY_CHUNK))
+            .zip(b.position.chunks_mut(BODY_CHUNK))
+            .zip(spheres)
             .enumerate()
-            .map(|(c, (((((velocity, momentum), omega), orientation), position), (lo, sphere_position, kin)))| {
-                pass.chunk(Chunk {
+            .collect();
+        let moved = AtomicBool::new(false);
+        for_each_task(
+            chunks,
+            || (),
+            |_, (c, (((((velocity, momentum), omega), orientation), position), (lo, sphere_position, kin)))| {
+                let far = pass.chunk(Chunk {
                     base: c * BODY_CHUNK,
                     velocity,
                     momentum,
@@ -1111,9 +1125,13 @@ impl World {
                     lo,
                     sphere_position,
                     kin,
-                })
-            })
-            .reduce(|| false, |a, c| a || c)
+                });
+                if far {
+                    moved.store(true, Ordering::Relaxed);
+                }
+            },
+        );
+        moved.into_inner()
     }
 
     /// The first body whose state is not finite, or whose spheres overlap by more than half the

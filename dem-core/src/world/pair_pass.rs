@@ -17,12 +17,12 @@
 //! 1.18–1.39 times the rate of the pass that evaluated one pair at a time.
 
 use super::pair_batch::PairBatch;
+use super::tasks::for_each_task;
 use super::{PairOut, SphereKin};
 use crate::contact::{ContactState, PairConstants};
 use crate::math::Vec3;
 use crate::neighbor::NeighborList;
 use crate::prefetch::prefetch;
-use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// How many pairs ahead the pass asks for the second sphere's record: enough to cover a load from
@@ -104,30 +104,9 @@ impl PairPass<'_> {
         }
         // The blocks go to the threads largest first, from one queue: rayon's halving of the
         // list in order left one thread idle at the end of the pass for up to a block's time,
-        // the blocks being as unequal as the parts of the pile they cover. Which thread takes a
-        // block does not change what it computes.
-        let threads = rayon::current_num_threads();
-        if threads == 1 {
-            let mut batch = PairBatch::boxed();
-            for task in tasks {
-                self.block(&mut batch, task);
-            }
-            return;
-        }
+        // the blocks being as unequal as the parts of the pile they cover.
         tasks.sort_by_key(|t| std::cmp::Reverse(t.1.len()));
-        let queue = Mutex::new(tasks.into_iter());
-        rayon::scope(|s| {
-            for _ in 0..threads {
-                s.spawn(|_| {
-                    let mut batch = PairBatch::boxed();
-                    loop {
-                        let next = queue.lock().expect("no task panicked").next();
-                        let Some(task) = next else { break };
-                        self.block(&mut batch, task);
-                    }
-                });
-            }
-        });
+        for_each_task(tasks, PairBatch::boxed, |batch, task| self.block(batch, task));
     }
 
     /// One block's pairs, from sphere `base`, into its sums (and records), with a batch that it

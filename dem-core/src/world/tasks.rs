@@ -1,0 +1,94 @@
+//! A step's parallel passes: tasks handed out from one queue, and the end of a pass awaited by
+//! polling.
+//!
+//! A rayon pass ends with its caller waiting on a latch, and a thread that waits there for more
+//! than a few tens of microseconds goes to sleep; on a virtual machine its core may then be
+//! handed to another guest, and waking it took milliseconds (see [`crate::keep_awake`], which
+//! keeps the other threads polling between passes). Here the caller takes tasks from the queue
+//! like any other thread and then polls until the last task has ended. Which thread runs a task
+//! does not change what the task computes, so the bits do not depend on the thread count.
+
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Runs `f` on every task, in the queue's order of taking, on the current pool's threads, each
+/// with a scratch value from `init`; on one thread, in order on the caller's.
+pub(super) fn for_each_task<T: Send, S>(tasks: Vec<T>, init: impl Fn() -> S + Sync, f: impl Fn(&mut S, T) + Sync) {
+    let threads = rayon::current_num_threads();
+    if threads <= 1 || tasks.len() <= 1 || rayon::current_thread_index().is_none() {
+        let mut scratch = init();
+        tasks.into_iter().for_each(|t| f(&mut scratch, t));
+        return;
+    }
+    let n = tasks.len();
+    let queue = Mutex::new(tasks.into_iter());
+    let ended = AtomicUsize::new(0);
+    // Counts a task as ended however it ends, so that a panic in one reaches the scope's end
+    // (which raises it here) instead of leaving the caller polling for ever.
+    struct Ended<'a>(&'a AtomicUsize);
+    impl Drop for Ended<'_> {
+        fn drop(&mut self) {
+            self.0.fetch_add(1, Ordering::AcqRel);
+        }
+    }
+    let work = || {
+        let mut scratch = None;
+        loop {
+            let next = queue.lock().unwrap_or_else(|e| e.into_inner()).next();
+            let Some(task) = next else { break };
+            let _ended = Ended(&ended);
+            f(scratch.get_or_insert_with(&init), task);
+        }
+    };
+    rayon::in_place_scope(|s| {
+        for _ in 1..threads {
+            s.spawn(|_| work());
+        }
+        work();
+        while ended.load(Ordering::Acquire) < n {
+            std::thread::yield_now();
+        }
+    });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_task_runs_once_on_any_pool() {
+        for threads in [1, 2, 3] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let seen: Vec<AtomicUsize> = (0..100).map(|_| AtomicUsize::new(0)).collect();
+            pool.install(|| {
+                for_each_task(
+                    (0..100).collect(),
+                    || (),
+                    |_, t: usize| {
+                        seen[t].fetch_add(1, Ordering::Relaxed);
+                    },
+                )
+            });
+            assert!(seen.iter().all(|s| s.load(Ordering::Relaxed) == 1), "{threads} threads");
+        }
+    }
+
+    #[test]
+    fn a_panicking_task_reaches_the_caller() {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            pool.install(|| {
+                for_each_task(
+                    (0..10).collect(),
+                    || (),
+                    |_, t: usize| {
+                        if t == 7 {
+                            panic!("task 7");
+                        }
+                    },
+                )
+            })
+        }));
+        assert!(r.is_err());
+    }
+}
