@@ -11,11 +11,12 @@
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// Runs `f` on every task, in the queue's order of taking, on the current pool's threads, each
-/// with a scratch value from `init`; on one thread, in order on the caller's.
+/// Runs `f` on every task, in the queue's order of taking, on the current pool's threads (from
+/// outside a pool, on the global pool's and the caller's), each with a scratch value from `init`;
+/// on one thread, in order on the caller's.
 pub(super) fn for_each_task<T: Send, S>(tasks: Vec<T>, init: impl Fn() -> S + Sync, f: impl Fn(&mut S, T) + Sync) {
     let threads = rayon::current_num_threads();
-    if threads <= 1 || tasks.len() <= 1 || rayon::current_thread_index().is_none() {
+    if threads <= 1 || tasks.len() <= 1 {
         let mut scratch = init();
         tasks.into_iter().for_each(|t| f(&mut scratch, t));
         return;
@@ -70,6 +71,33 @@ mod tests {
                 )
             });
             assert!(seen.iter().all(|s| s.load(Ordering::Relaxed) == 1), "{threads} threads");
+        }
+    }
+
+    #[test]
+    fn from_outside_a_pool_the_global_pool_takes_tasks_too() {
+        let seen: Vec<AtomicUsize> = (0..64).map(|_| AtomicUsize::new(0)).collect();
+        let on_pool = AtomicUsize::new(0);
+        for_each_task(
+            (0..64).collect(),
+            || (),
+            |_, t: usize| {
+                seen[t].fetch_add(1, Ordering::Relaxed);
+                if rayon::current_thread_index().is_some() {
+                    on_pool.fetch_add(1, Ordering::Relaxed);
+                } else {
+                    // The caller holds on until a pool thread has taken a task (or 2 s, for a
+                    // global pool busy with other tests).
+                    let t0 = std::time::Instant::now();
+                    while on_pool.load(Ordering::Relaxed) == 0 && t0.elapsed().as_secs_f64() < 2.0 {
+                        std::thread::sleep(std::time::Duration::from_millis(1));
+                    }
+                }
+            },
+        );
+        assert!(seen.iter().all(|s| s.load(Ordering::Relaxed) == 1));
+        if rayon::current_num_threads() > 1 {
+            assert!(on_pool.load(Ordering::Relaxed) > 0, "the caller ran every task alone");
         }
     }
 
