@@ -21,9 +21,10 @@ use crate::math::{Quat, Vec3, unit};
 use crate::neighbor::NeighborList;
 use crate::outcome::RunOutcome;
 use crate::particle::{Bodies, Spheres};
+use crate::prefetch::prefetch;
 use crate::timestep::{DEFAULT_FRACTION, rayleigh};
 use crate::wall::{FarMarks, Pose, Wall};
-use opening_pass::{Chunk, OpeningPass};
+use opening_pass::{Chunk, OpeningPass, WRITE_AHEAD};
 use pair_pass::{PairPass, SphereSum, arm_length};
 pub use phase_times::PhaseTimes;
 use rayon::prelude::*;
@@ -887,6 +888,7 @@ impl World {
         let walls = &self.walls;
         let wall_far = &self.wall_far;
         let wall_range = &self.wall_range;
+        let all_far = FarMarks::all_far_mask(walls.len());
         let (pairs_out, touching, nl) = (&self.pair_out, &self.pair_touch, &self.neighbors);
         // Gather per body, sphere by sphere: the sphere's pair sums (its in-block pairs, then its
         // straddling pairs, each in list order), then walls in wall order. Wall contacts are kept per body, so each body's gather owns its state.
@@ -917,6 +919,12 @@ impl World {
                 push.clear();
                 for k in 0..forces.len() {
                     let b = chunk * BODY_CHUNK + k;
+                    // Only written here: asked for ahead, as in the opening pass.
+                    if k + WRITE_AHEAD < forces.len() {
+                        prefetch(&forces[k + WRITE_AHEAD]);
+                        prefetch(&torques[k + WRITE_AHEAD]);
+                        prefetch(&rolls[k + WRITE_AHEAD]);
+                    }
                     let (force, torque, roll) = (&mut forces[k], &mut torques[k], &mut rolls[k]);
                     let contacts = &mut contacts_[k];
                     let (vel, mom, omega) = (&mut vels[k], &mut moms[k], &mut omegas[k]);
@@ -948,12 +956,19 @@ impl World {
                         f += fs;
                         t += if plain { ts } else { offset.cross(&fs) + ts };
                         r += rs;
-                        if walls.is_empty() {
+                        // Far from every wall, the sphere's position and material are not read:
+                        // most spheres of a pile touch no wall, and the gather then reads fewer
+                        // streams of memory.
+                        let far = wall_far.far(s);
+                        if all_far.is_some_and(|m| far & m == m) {
                             continue;
                         }
-                        let x = spheres.position[s];
+                        // Read in place: copied to a local, the position went to the stack in one
+                        // split of its three numbers and came back in another, which the store
+                        // buffer cannot forward (measured at 80,000 spheres on 2 threads: 38 % of
+                        // the gather's samples sat on that reload).
+                        let x = &spheres.position[s];
                         let mat = spheres.material[s] as usize;
-                        let far = wall_far.far(s);
                         for (w, wall) in walls.iter().enumerate() {
                             if FarMarks::skips(far, w) {
                                 continue; // cannot reach it before the marks are next made
@@ -962,10 +977,10 @@ impl World {
                             let mut mesh_hits = Vec::new();
                             let single;
                             let hits: &[crate::wall::WallHit] = if let crate::wall::Placed::Mesh(..) = placed[w] {
-                                placed[w].hits(&x, rad, wall_range[w], &mut mesh_hits);
+                                placed[w].hits(x, rad, wall_range[w], &mut mesh_hits);
                                 &mesh_hits
                             } else {
-                                single = placed[w].hit(&x, rad, wall_range[w]);
+                                single = placed[w].hit(x, rad, wall_range[w]);
                                 if single.is_none() && contacts.is_empty() {
                                     continue; // nothing to keep and nothing touching
                                 }

@@ -67,6 +67,17 @@ impl FarMarks {
         w < MARKED_WALLS && far & (1 << w) != 0
     }
 
+    /// The mask [`FarMarks::far`] gives a sphere far from all of the first `walls` walls, or
+    /// `None` when there are more walls than marks (some are always tested).
+    #[inline]
+    pub fn all_far_mask(walls: usize) -> Option<u64> {
+        match walls {
+            0..MARKED_WALLS => Some((1u64 << walls) - 1),
+            MARKED_WALLS => Some(u64::MAX),
+            _ => None,
+        }
+    }
+
     /// Brings the marks up to date for this step. `rebuilt`: the neighbour list was just built
     /// (its reference positions are `reference`, and spheres stay within `skin / 2` of them until
     /// the next build). `ranges`: each wall's detection range (JKR break-off gap), m.
@@ -155,6 +166,21 @@ mod tests {
         let radius = vec![1e-3; positions.len()];
         m.refresh(true, positions, &radius, skin, &[pose], &[shape.placed(&pose)], &[0.0]);
         m
+    }
+
+    #[test]
+    fn the_all_far_mask_skips_exactly_every_wall_there_is() {
+        for walls in [0, 1, 2, 5, 63, 64] {
+            let m = FarMarks::all_far_mask(walls).expect("no more walls than marks");
+            assert!((0..walls).all(|w| FarMarks::skips(m, w)), "{walls} walls");
+            // One wall less marked far: the mask no longer matches.
+            if walls > 0 {
+                let short = FarMarks::all_far_mask(walls - 1).unwrap();
+                assert_ne!(short & m, m, "{walls} walls");
+            }
+        }
+        // Beyond the marks some walls are always tested, so no mask says all are far.
+        assert_eq!(FarMarks::all_far_mask(MARKED_WALLS + 1), None);
     }
 
     #[test]

@@ -11,7 +11,12 @@ use super::{SphereKin, half_kick, inverse_norm};
 use crate::math::{Quat, Vec3};
 use crate::neighbor::NeighborList;
 use crate::particle::Bodies;
+use crate::prefetch::prefetch;
 use std::sync::atomic::{AtomicBool, Ordering};
+
+/// How many spheres ahead the pass asks for the lines it will write: enough to cover a load from
+/// memory behind the bodies in between, few enough that the lines are still in the cache.
+pub(super) const WRITE_AHEAD: usize = 8;
 
 /// What the pass reads, for every body and sphere.
 pub(super) struct OpeningPass<'a> {
@@ -74,35 +79,71 @@ impl OpeningPass<'_> {
     /// [`half_kick`]).
     #[inline(always)]
     fn run<const INLINE_SPIN: bool>(&self, c: Chunk) -> bool {
-        let (h, dt) = (self.h, self.dt);
         let mut moved = false;
         for k in 0..c.velocity.len() {
             let bi = c.base + k;
+            // The spheres' records and positions are only written here, so their lines would
+            // come into the cache when the store reaches it, and every later store, and any load
+            // that waits on one, would queue behind it. Asked for a few bodies ahead, they are
+            // there when written.
+            let ahead = self.body_spheres[bi] as usize - c.lo + WRITE_AHEAD;
+            if ahead < c.kin.len() {
+                prefetch(&c.kin[ahead]);
+                prefetch(&c.kin[ahead].angular_velocity);
+                prefetch(&c.sphere_position[ahead]);
+            }
             let (v, l, w, q, x) =
                 (&mut c.velocity[k], &mut c.momentum[k], &mut c.omega[k], &mut c.orientation[k], &mut c.position[k]);
-            let (m, inertia) = (self.mass[bi], &self.inertia[bi]);
-            if !half_kick::<INLINE_SPIN>(h, v, l, w, q, &self.force[bi], &self.torque[bi], self.roll[bi], m, inertia) {
-                self.alarm.store(true, Ordering::Relaxed);
-            }
-            *x += *v * dt;
-            // q̇ = ½(0, ω)⊗q, one step and renormalised: no trigonometry per body and step.
-            let hq = 0.5 * dt;
-            let qi = q.into_inner();
-            let dq = nalgebra::Quaternion::new(0.0, w.x * hq, w.y * hq, w.z * hq) * qi;
-            let qn = qi + dq;
-            *q = Quat::new_unchecked(qn * inverse_norm(qn.norm_squared()));
-            // An isotropic body's ω = L/I does not depend on its orientation: the kick has
-            // already set it.
-            if !Bodies::isotropic(inertia) {
-                *w = Bodies::omega_from_momentum(q, inertia, l);
-            }
-            for s in self.body_spheres[bi] as usize..self.body_spheres[bi + 1] as usize {
-                debug_assert_eq!(self.sphere_body[s] as usize, bi);
-                let kin = SphereKin::placed(q, x, v, m, w, &self.offset[s], self.radius[s], self.material[s]);
-                c.sphere_position[s - c.lo] = kin.position;
-                moved |= self.neighbors.moved_too_far(s, &kin.position);
-                c.kin[s - c.lo] = kin;
-            }
+            moved |= self.body::<INLINE_SPIN>(bi, v, l, w, q, x, c.lo, c.sphere_position, c.kin);
+        }
+        moved
+    }
+
+    /// One body kicked, drifted and placed. Its state comes in as references of its own, which
+    /// the compiler knows no other store can touch. Read from the chunk's slices, the new spin was
+    /// loaded again for the spheres' records after it had been stored in halves, which the store
+    /// buffer cannot forward: the load waited for every older store to reach the cache. Measured
+    /// at 80,000 spheres on 2 threads, that load held 37 % of the pass's samples, 21 % with the
+    /// write-ahead alone and 10–15 % with both (the compiler still reloads the spin, but the
+    /// stores ahead of it are now quick).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn body<const INLINE_SPIN: bool>(
+        &self,
+        bi: usize,
+        v: &mut Vec3,
+        l: &mut Vec3,
+        w: &mut Vec3,
+        q: &mut Quat,
+        x: &mut Vec3,
+        lo: usize,
+        sphere_position: &mut [Vec3],
+        kin: &mut [SphereKin],
+    ) -> bool {
+        let (h, dt) = (self.h, self.dt);
+        let (m, inertia) = (self.mass[bi], &self.inertia[bi]);
+        if !half_kick::<INLINE_SPIN>(h, v, l, w, q, &self.force[bi], &self.torque[bi], self.roll[bi], m, inertia) {
+            self.alarm.store(true, Ordering::Relaxed);
+        }
+        *x += *v * dt;
+        // q̇ = ½(0, ω)⊗q, one step and renormalised: no trigonometry per body and step.
+        let hq = 0.5 * dt;
+        let qi = q.into_inner();
+        let dq = nalgebra::Quaternion::new(0.0, w.x * hq, w.y * hq, w.z * hq) * qi;
+        let qn = qi + dq;
+        *q = Quat::new_unchecked(qn * inverse_norm(qn.norm_squared()));
+        // An isotropic body's ω = L/I does not depend on its orientation: the kick has
+        // already set it.
+        if !Bodies::isotropic(inertia) {
+            *w = Bodies::omega_from_momentum(q, inertia, l);
+        }
+        let mut moved = false;
+        for s in self.body_spheres[bi] as usize..self.body_spheres[bi + 1] as usize {
+            debug_assert_eq!(self.sphere_body[s] as usize, bi);
+            let k = SphereKin::placed(q, x, v, m, w, &self.offset[s], self.radius[s], self.material[s]);
+            sphere_position[s - lo] = k.position;
+            moved |= self.neighbors.moved_too_far(s, &k.position);
+            kin[s - lo] = k;
         }
         moved
     }
