@@ -143,18 +143,26 @@ impl NeighborList {
                     let mut out = Vec::new();
                     let mut js: Vec<u32> = Vec::new();
                     for i in lo..hi {
-                        js.clear();
                         let (pi, ri, bi) = (positions[i], radius[i], body[i]);
+                        // Every candidate is tested without a branch: its index is written and the
+                        // count advanced by the test. Whether a candidate comes after sphere i, and
+                        // whether it is in reach, are close to coin tosses, and as branches they
+                        // were mispredicted about as often as taken.
+                        let mut kept = 0;
                         grid.for_each_near(&pi, |j| {
-                            if j > i && body[j] != bi {
-                                let reach = ri + radius[j] + skin;
-                                if (pi - positions[j]).norm_squared() < reach * reach {
-                                    js.push(j as u32);
-                                }
+                            let reach = ri + radius[j] + skin;
+                            let near = (pi - positions[j]).norm_squared() < reach * reach;
+                            if kept == js.len() {
+                                js.push(0);
                             }
+                            js[kept] = j as u32;
+                            kept += usize::from((j > i) & (body[j] != bi) & near);
                         });
-                        js.sort_unstable();
-                        out.extend(js.iter().map(|&j| [i as u32, j]));
+                        // The buffer only grows (to the most candidates a sphere has had, and
+                        // one), so the test for room above is almost never taken.
+                        let found = &mut js[..kept];
+                        found.sort_unstable();
+                        out.extend(found.iter().map(|&j| [i as u32, j]));
                     }
                     let from = old_pairs.partition_point(|p| (p[0] as usize) < lo);
                     let to = old_pairs.partition_point(|p| (p[0] as usize) < hi);
