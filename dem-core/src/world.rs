@@ -95,6 +95,10 @@ struct SphereKin {
     offset: Vec3,
 }
 
+// The opening pass asks for a record's two cache lines through its start and its spin, which must
+// therefore begin the second line.
+const _: () = assert!(std::mem::offset_of!(SphereKin, angular_velocity) == 64);
+
 impl SphereKin {
     /// The record of a sphere at body-frame `offset` from the centre of mass of a body at `centre`
     /// with orientation `q`, moving at `velocity` and `angular_velocity` (a plain sphere, offset

@@ -89,7 +89,7 @@ impl OpeningPass<'_> {
             let ahead = self.body_spheres[bi] as usize - c.lo + WRITE_AHEAD;
             if ahead < c.kin.len() {
                 prefetch(&c.kin[ahead]);
-                prefetch(&c.kin[ahead].angular_velocity);
+                prefetch(&c.kin[ahead].angular_velocity); // the record's second line
                 prefetch(&c.sphere_position[ahead]);
             }
             let (v, l, w, q, x) =
