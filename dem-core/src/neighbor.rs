@@ -13,8 +13,11 @@
 //! sphere's gather reads through `cross_start`/`cross`. Spheres are sorted along a space-filling
 //! curve, so most pairs share a block and never travel through memory twice.
 
+mod grid;
+
 use crate::contact::ContactState;
 use crate::math::Vec3;
+use grid::Grid;
 use rayon::prelude::*;
 
 /// Spheres per parallel task of a list build: large enough that a task's bookkeeping is noise,
@@ -129,37 +132,30 @@ impl NeighborList {
         self.reference.par_extend(positions.par_iter().copied());
         let (mut new_pairs, mut new_state) = (Vec::new(), Vec::new());
         if n > 1 {
-            let grid = Grid::new(positions, radius, self.skin);
+            let grid = Grid::new(positions, radius, body, self.skin);
             let skin = self.skin;
             let (old_pairs, old_state) = (&self.pairs, &self.state);
             // Spheres in chunks: one allocation per chunk, not per sphere, and each chunk's pairs
-            // come out sorted, so concatenating the chunks in order gives the sorted list. Each
-            // chunk also carries the contact state over from the old list's pairs of the same
-            // first spheres, by merging the two sorted runs.
+            // come out sorted, so the chunks in order give the sorted list. Each chunk also
+            // carries the contact state over from the old list's pairs of the same first spheres,
+            // by merging the two sorted runs.
             let chunks: Vec<(Vec<[u32; 2]>, Vec<ContactState>)> = (0..n.div_ceil(BUILD_CHUNK))
                 .into_par_iter()
                 .map(|c| {
                     let (lo, hi) = (c * BUILD_CHUNK, ((c + 1) * BUILD_CHUNK).min(n));
                     let mut out = Vec::new();
                     let mut js: Vec<u32> = Vec::new();
+                    let mut runs = [(0, 0); 27];
                     for i in lo..hi {
                         let (pi, ri, bi) = (positions[i], radius[i], body[i]);
-                        // Every candidate is tested without a branch: its index is written and the
-                        // count advanced by the test. Whether a candidate comes after sphere i, and
-                        // whether it is in reach, are close to coin tosses, and as branches they
-                        // were mispredicted about as often as taken.
-                        let mut kept = 0;
-                        grid.for_each_near(&pi, |j| {
-                            let reach = ri + radius[j] + skin;
-                            let near = (pi - positions[j]).norm_squared() < reach * reach;
-                            if kept == js.len() {
-                                js.push(0);
-                            }
-                            js[kept] = j as u32;
-                            kept += usize::from((j > i) & (body[j] != bi) & near);
-                        });
-                        // The buffer only grows (to the most candidates a sphere has had, and
-                        // one), so the test for room above is almost never taken.
+                        let count = grid.runs(&pi, &mut runs);
+                        let runs = &runs[..count];
+                        let candidates = runs.iter().map(|&(a, b)| (b - a) as usize).sum();
+                        if js.len() < candidates {
+                            js.resize(candidates, 0);
+                        }
+                        let kept =
+                            scan(&grid, runs, Probe { centre: pi, radius: ri, index: i, body: bi, skin }, &mut js);
                         let found = &mut js[..kept];
                         found.sort_unstable();
                         out.extend(found.iter().map(|&j| [i as u32, j]));
@@ -185,9 +181,10 @@ impl NeighborList {
         let blocks = n.div_ceil(self.block).max(1);
         self.block_pairs =
             (0..=blocks).map(|b| self.pairs.partition_point(|p| (p[0] as usize) < b * self.block) as u32).collect();
-        // CSR of the straddling pairs by second sphere: a counting sort, pair order kept.
-        let block = self.block;
-        let straddles = |p: &[u32; 2]| p[0] as usize / block != p[1] as usize / block;
+        // CSR of the straddling pairs by second sphere: a counting sort, pair order kept. The
+        // block is a power of two: a shift, not a division, tells a pair's blocks apart.
+        let shift = self.block.trailing_zeros();
+        let straddles = |p: &[u32; 2]| (p[0] >> shift) != (p[1] >> shift);
         let mut count = vec![0u32; n + 1];
         for p in self.pairs.iter().filter(|p| straddles(p)) {
             count[p[1] as usize + 1] += 1;
@@ -207,6 +204,43 @@ impl NeighborList {
     }
 }
 
+/// The sphere whose neighbours a build is looking for.
+#[derive(Clone, Copy)]
+struct Probe {
+    centre: Vec3,
+    radius: f64,
+    index: usize,
+    body: u32,
+    skin: f64,
+}
+
+/// Writes to the front of `js` the index of each sphere in `runs` of the grid's cell order that
+/// comes after `probe`, belongs to another body and is within the skin of it, and returns how
+/// many it wrote; `js` has room for every sphere of the runs.
+///
+/// Every candidate is tested without a branch: its index is written and the count advanced by the
+/// test. Whether a candidate comes after the probe, and whether it is in reach, are close to coin
+/// tosses, and as branches they were mispredicted about as often as taken. A function of its own,
+/// with nothing else alive, so that every value of the test stays in a register: inside the
+/// build's closure the count went to the stack and back for every candidate (at 80,000 spheres on
+/// 2 threads, builds took 22 ms before the grid's copies and this loop, 16 ms after).
+#[inline(never)]
+fn scan(grid: &Grid, runs: &[(u32, u32)], probe: Probe, js: &mut [u32]) -> usize {
+    let Probe { centre, radius, index, body, skin } = probe;
+    let mut kept = 0;
+    for &(a, b) in runs {
+        let run = a as usize..b as usize;
+        let near = grid.packed[run.clone()].iter().zip(&grid.items[run.clone()]).zip(&grid.body[run]);
+        for ((q, &j), &bj) in near {
+            let reach = radius + q.r + skin;
+            let d = centre - Vec3::new(q.x, q.y, q.z);
+            js[kept] = j;
+            kept += usize::from((j as usize > index) & (bj != body) & (d.norm_squared() < reach * reach));
+        }
+    }
+    kept
+}
+
 /// The contact state of each of `new` pairs: that of the same pair in `old` (both sorted, `state`
 /// beside `old`), or a fresh one.
 fn carry_state(old: &[[u32; 2]], state: &[ContactState], new: &[[u32; 2]]) -> Vec<ContactState> {
@@ -224,149 +258,6 @@ fn carry_state(old: &[[u32; 2]], state: &[ContactState], new: &[[u32; 2]]) -> Ve
         }
     }
     out
-}
-
-/// A uniform grid of cells at least as wide as the largest interaction distance: dense (an array
-/// over the bounding box) when that box holds a few cells per sphere, sparse (occupied cells
-/// only, sorted by key) when it does not. A clump that bounced off a plate and has fallen 90 m
-/// spans a box of millions of cells; coarsening the cells instead put the whole sample in a few
-/// of them, and the list build became a comparison of every pair (a slide run took four minutes
-/// instead of thirty seconds).
-struct Grid {
-    origin: Vec3,
-    cell: f64,
-    cells: Cells,
-}
-
-enum Cells {
-    /// Cell (x, y, z) is `(z·ny + y)·nx + x`; `start` has one entry per cell, plus one.
-    Dense { dims: [usize; 3], start: Vec<u32>, items: Vec<u32> },
-    /// The occupied cells' keys, sorted, with the start of each one's spheres in `items`.
-    Sparse { keys: Vec<u64>, start: Vec<u32>, items: Vec<u32> },
-}
-
-/// Cell coordinates are offset by this and packed in 21 bits each (coordinates beyond ±2²⁰ cells
-/// are clamped: a clamped cell only gathers more candidates, every one of which is still checked).
-const KEY_OFFSET: i64 = 1 << 20;
-
-fn key(c: [i64; 3]) -> u64 {
-    let k = |v: i64| (v + KEY_OFFSET).clamp(0, 2 * KEY_OFFSET - 1) as u64;
-    (k(c[2]) << 42) | (k(c[1]) << 21) | k(c[0])
-}
-
-impl Grid {
-    fn new(positions: &[Vec3], radius: &[f64], skin: f64) -> Self {
-        let r_max = radius.iter().copied().fold(0.0f64, f64::max);
-        let (mut lo, mut hi) = (positions[0], positions[0]);
-        for p in positions {
-            lo = lo.inf(p);
-            hi = hi.sup(p);
-        }
-        let cell = 2.0 * r_max + skin;
-        let span = hi - lo;
-        let limit = (8 * positions.len()).max(64) as f64;
-        let fits = ((span.x / cell).floor() + 1.0) * ((span.y / cell).floor() + 1.0) * ((span.z / cell).floor() + 1.0)
-            <= limit;
-        let coords = |p: &Vec3| -> [i64; 3] { [0, 1, 2].map(|k| ((p[k] - lo[k]) / cell).floor() as i64) };
-        let cells = if fits {
-            let dims = [0, 1, 2].map(|k| (span[k] / cell).floor() as usize + 1);
-            let ncell = dims[0] * dims[1] * dims[2];
-            let index = |p: &Vec3| -> usize {
-                let c = coords(p).map(|v| v.max(0) as usize);
-                let c = [0, 1, 2].map(|k| c[k].min(dims[k] - 1));
-                (c[2] * dims[1] + c[1]) * dims[0] + c[0]
-            };
-            let (start, items) = bucket(positions.par_iter().map(index).collect(), ncell);
-            Cells::Dense { dims, start, items }
-        } else {
-            let mut keyed: Vec<(u64, u32)> =
-                positions.iter().enumerate().map(|(i, p)| (key(coords(p)), i as u32)).collect();
-            keyed.sort_unstable();
-            let (mut keys, mut start, mut items) = (Vec::new(), Vec::new(), Vec::with_capacity(keyed.len()));
-            for (k, i) in keyed {
-                if keys.last() != Some(&k) {
-                    keys.push(k);
-                    start.push(items.len() as u32);
-                }
-                items.push(i);
-            }
-            start.push(items.len() as u32);
-            Cells::Sparse { keys, start, items }
-        };
-        Grid { origin: lo, cell, cells }
-    }
-
-    fn for_each_near(&self, p: &Vec3, mut f: impl FnMut(usize)) {
-        let c = [0, 1, 2].map(|k| ((p[k] - self.origin[k]) / self.cell).floor() as i64);
-        match &self.cells {
-            Cells::Dense { dims, start, items } => {
-                // The three cells of a row along x are consecutive, and so are their spheres in
-                // `items`: one run per row, nine in all, instead of 27 runs of one or two spheres,
-                // each of whose ends is a branch the processor mispredicts.
-                let (x0, x1) = ((c[0] - 1).max(0), (c[0] + 1).min(dims[0] as i64 - 1));
-                if x0 > x1 {
-                    return;
-                }
-                for dz in -1..=1 {
-                    let z = c[2] + dz;
-                    if z < 0 || z >= dims[2] as i64 {
-                        continue;
-                    }
-                    for dy in -1..=1 {
-                        let y = c[1] + dy;
-                        if y < 0 || y >= dims[1] as i64 {
-                            continue;
-                        }
-                        let row = ((z as usize * dims[1]) + y as usize) * dims[0];
-                        let run = start[row + x0 as usize] as usize..start[row + x1 as usize + 1] as usize;
-                        for &j in &items[run] {
-                            f(j as usize);
-                        }
-                    }
-                }
-            }
-            Cells::Sparse { keys, start, items } => {
-                let mut seen: [u64; 27] = [u64::MAX; 27];
-                let mut n = 0;
-                for dz in -1..=1 {
-                    for dy in -1..=1 {
-                        for dx in -1..=1 {
-                            let k = key([c[0] + dx, c[1] + dy, c[2] + dz]);
-                            // Clamped coordinates can map two neighbours to one key: visit it once.
-                            if seen[..n].contains(&k) {
-                                continue;
-                            }
-                            seen[n] = k;
-                            n += 1;
-                            if let Ok(at) = keys.binary_search(&k) {
-                                for &j in &items[start[at] as usize..start[at + 1] as usize] {
-                                    f(j as usize);
-                                }
-                            }
-                        }
-                    }
-                }
-            }
-        }
-    }
-}
-
-/// Counting sort of items by cell: the start of each cell's items, and the items.
-fn bucket(cells: Vec<usize>, ncell: usize) -> (Vec<u32>, Vec<u32>) {
-    let mut start = vec![0u32; ncell + 1];
-    for &c in &cells {
-        start[c + 1] += 1;
-    }
-    for c in 0..ncell {
-        start[c + 1] += start[c];
-    }
-    let mut fill = start.clone();
-    let mut items = vec![0u32; cells.len()];
-    for (i, &c) in cells.iter().enumerate() {
-        items[fill[c] as usize] = i as u32;
-        fill[c] += 1;
-    }
-    (start, items)
 }
 
 #[cfg(test)]
@@ -442,8 +333,8 @@ mod tests {
             }
         }
         assert_eq!(list.pairs, brute);
-        let grid = Grid::new(&pos, &radius, 0.2e-3);
-        assert!(matches!(grid.cells, Cells::Sparse { .. }), "a 93 m span must not allocate a dense grid");
+        let grid = Grid::new(&pos, &radius, &body, 0.2e-3);
+        assert!(matches!(grid.cells(), grid::Cells::Sparse { .. }), "a 93 m span must not allocate a dense grid");
         // A sphere in the bulk sees only its neighbourhood, not the whole sample.
         let mut near = 0;
         grid.for_each_near(&pos[200], |_| near += 1);
