@@ -197,3 +197,56 @@ fn bucket(cells: Vec<usize>, ncell: usize) -> (Vec<u32>, Vec<u32>) {
     }
     (start, items)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Spheres scattered over a box of 10 × 6 × 4 cells, a few per cell, some on cell faces.
+    fn scattered() -> (Vec<Vec3>, Vec<f64>, Vec<u32>) {
+        let mut rng = crate::factory::SplitMix64::new(3);
+        let positions: Vec<Vec3> = (0..600)
+            .map(|k| {
+                let p = Vec3::new(rng.next_f64() * 0.045, rng.next_f64() * 0.027, rng.next_f64() * 0.018);
+                if k % 50 == 0 { (p / 0.0045).map(f64::floor) * 0.0045 } else { p }
+            })
+            .collect();
+        let radius = (0..600).map(|k| 1.5e-3 + 0.5e-3 * (k % 3) as f64 / 2.0).collect();
+        let body = (0..600).map(|k| k / 3).collect();
+        (positions, radius, body)
+    }
+
+    #[test]
+    fn the_runs_around_a_point_hold_exactly_the_spheres_of_its_27_cells_with_their_copies() {
+        let (positions, radius, body) = scattered();
+        let skin = 0.5e-3;
+        let grid = Grid::new(&positions, &radius, &body, skin);
+        assert!(matches!(grid.cells(), Cells::Dense { .. }));
+        // The copies are those of the sphere each slot names.
+        for (k, &i) in grid.items.iter().enumerate() {
+            let (p, q) = (&positions[i as usize], &grid.packed[k]);
+            assert_eq!([q.x, q.y, q.z, q.r], [p.x, p.y, p.z, radius[i as usize]]);
+            assert_eq!(grid.body[k], body[i as usize]);
+        }
+        let mut sorted = grid.items.clone();
+        sorted.sort_unstable();
+        assert_eq!(sorted, (0..600).collect::<Vec<u32>>(), "every sphere in one cell");
+        // The cell of a point, as the grid computes it: the box's corner is the lowest centre.
+        let lo = positions.iter().fold(positions[0], |a, p| a.inf(p));
+        let cell = 2.0 * 2e-3 + skin;
+        let coords = |p: &Vec3| [0, 1, 2].map(|k| ((p[k] - lo[k]) / cell).floor() as i64);
+        for probe in positions.iter().step_by(7) {
+            let c = coords(probe);
+            let mut near = Vec::new();
+            grid.for_each_near(probe, |j| near.push(j));
+            near.sort_unstable();
+            let expected: Vec<usize> = (0..positions.len())
+                .filter(|&j| {
+                    let cj = coords(&positions[j]);
+                    (0..3).all(|k| (cj[k] - c[k]).abs() <= 1)
+                })
+                .collect();
+            assert_eq!(near, expected);
+        }
+    }
+}
