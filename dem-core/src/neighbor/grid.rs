@@ -202,13 +202,19 @@ fn bucket(cells: Vec<usize>, ncell: usize) -> (Vec<u32>, Vec<u32>) {
 mod tests {
     use super::*;
 
-    /// Spheres scattered over a box of 10 × 6 × 4 cells, a few per cell, some on cell faces.
+    /// Spheres scattered over a box of 10 × 6 × 4 cells of 4.5 mm, a few per cell. The first is at
+    /// the origin, which makes it the box's corner, and every 50th is moved down to a corner of
+    /// its cell: on the faces, or a rounding away from them, where a cell's bounds are tested.
     fn scattered() -> (Vec<Vec3>, Vec<f64>, Vec<u32>) {
         let mut rng = crate::factory::SplitMix64::new(3);
         let positions: Vec<Vec3> = (0..600)
             .map(|k| {
                 let p = Vec3::new(rng.next_f64() * 0.045, rng.next_f64() * 0.027, rng.next_f64() * 0.018);
-                if k % 50 == 0 { (p / 0.0045).map(f64::floor) * 0.0045 } else { p }
+                match k {
+                    0 => Vec3::zeros(),
+                    _ if k % 50 == 0 => (p / 0.0045).map(f64::floor) * 0.0045,
+                    _ => p,
+                }
             })
             .collect();
         let radius = (0..600).map(|k| 1.5e-3 + 0.5e-3 * (k % 3) as f64 / 2.0).collect();
