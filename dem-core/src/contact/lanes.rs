@@ -1,5 +1,6 @@
 //! The contact law without branches, for one lane of a loop that the compiler runs several
-//! contacts at a time through (four in the lanes of an AVX2 register, two with SSE2).
+//! contacts at a time through (eight in the lanes of an AVX-512 register, four with AVX2, two
+//! with SSE2).
 //!
 //! [`contact_force`] is a chain of about 450 dependent instructions per contact, with the pair
 //! geometry around it: more than the core's reorder buffer holds, so one contact hardly overlaps
@@ -154,14 +155,17 @@ pub fn law<const ADHESIVE: bool>(c: &PairConstants, dt: f64, inp: &LaneInput) ->
     let spring2 = dot(spring, spring);
     // Gross sliding: the Coulomb force along the spring, and the spring rewound.
     let slide = spring2 > limit2;
-    let scale = limit / spring2.sqrt();
     // Otherwise spring and damping, capped too.
     let coef = c.damping * root_n * c.shear_ratio;
     let total = each(|i| spring[i] - v_t[i] * coef);
     let norm2 = dot(total, total);
     let cap = norm2 > limit2;
-    let cut = limit / norm2.sqrt();
-    let f_t = each(|i| pick(slide, spring[i] * scale, pick(cap, total[i] * cut, total[i])));
+    // The factor to the Coulomb limit of the spring when sliding, else of spring and damping:
+    // only one of the two is ever used, so the square root and division are taken once, of the
+    // length that is. The batch loop is bound by its divisions and square roots (seventeen per
+    // cohesive contact, two of them here for the unused factor).
+    let scale = limit / pick(slide, spring2, norm2).sqrt();
+    let f_t = each(|i| pick(slide, spring[i] * scale, pick(cap, total[i] * scale, total[i])));
     LaneOutput {
         ok: common & solved,
         force: each(|i| n[i] * f_n + f_t[i]),

@@ -1,6 +1,6 @@
 //! A batch of sphere pairs that may touch, laid out field by field, whose geometry, contact law
-//! and torques run as one loop that the compiler vectorises: four pairs side by side in the lanes
-//! of an AVX2 register (chosen when the machine has it), two with SSE2.
+//! and torques run as one loop that the compiler vectorises: eight pairs side by side in the lanes
+//! of an AVX-512 register or four in an AVX2 one (the widest the machine has), two with SSE2.
 //!
 //! The pair pass reads each pair's two spheres and pushes those it cannot rule out; a full batch
 //! is evaluated at once, and the pass then adds the results to the spheres' sums in push order,
@@ -8,7 +8,7 @@
 //! overlaps the next contact's when the pairs are taken one at a time (see
 //! [`crate::contact::lanes`]); side by side in lanes the chains run together. Every lane does the
 //! same operations in the same order as the one-pair code it replaced, so a run gives the same
-//! bits as before, with or without AVX2. A pair that the branch-free law does not take (a contact
+//! bits as before, at any vector width. A pair that the branch-free law does not take (a contact
 //! that forms, breaks or starts its JKR solve cold) is evaluated by [`contact_force`] when its
 //! result is read.
 
@@ -60,6 +60,9 @@ struct Moments {
 /// A batch of pairs: their spheres' records as pushed, then the results.
 pub(super) struct PairBatch {
     len: usize,
+    /// Some sphere of the batch's pairs is part of a clump (its offset is not zero): only then
+    /// are the arms' lengths square roots to take.
+    clumped: bool,
     /// The pair of each slot, an index into the block's pairs.
     pair: [u32; BATCH],
     d: [[f64; BATCH]; 3],
@@ -91,6 +94,40 @@ pub(super) struct PairBatch {
     root: [f64; BATCH],
 }
 
+/// The vector widths the batch loop is compiled for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Width {
+    /// Eight pairs side by side in an AVX-512 register. The loop is bound by its divisions and
+    /// square roots, which take twice as long on eight lanes as on four, but the rest of it runs
+    /// at twice the rate (measured: the peer benchmark at 5,000 spheres on one thread ran at
+    /// 6.32 M particle-steps/s against 5.90 M with AVX2, three runs each in alternation).
+    Avx512,
+    /// Four in an AVX2 register.
+    Avx2,
+    /// The target's baseline: two with SSE2 on x86-64.
+    Base,
+}
+
+impl Width {
+    /// Whether this machine runs the width.
+    fn runs_here(self) -> bool {
+        match self {
+            #[cfg(target_arch = "x86_64")]
+            Width::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
+            #[cfg(target_arch = "x86_64")]
+            Width::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            #[cfg(not(target_arch = "x86_64"))]
+            Width::Avx512 | Width::Avx2 => false,
+            Width::Base => true,
+        }
+    }
+
+    /// The widest this machine runs.
+    fn widest() -> Width {
+        [Width::Avx512, Width::Avx2].into_iter().find(|w| w.runs_here()).unwrap_or(Width::Base)
+    }
+}
+
 /// One slot's result, as the pass adds it up.
 pub(super) struct PairResult {
     /// Force on the first sphere, N.
@@ -120,6 +157,7 @@ impl PairBatch {
         let z3 = [z; 3];
         Box::new(PairBatch {
             len: 0,
+            clumped: false,
             pair: [0; BATCH],
             d: z3,
             ri: z,
@@ -172,6 +210,7 @@ impl PairBatch {
     /// Empties the batch.
     pub fn clear(&mut self) {
         self.len = 0;
+        self.clumped = false;
     }
 
     /// Adds pair `pair` (an index into the block's pairs) of spheres `ki` and `kj`, whose
@@ -183,6 +222,8 @@ impl PairBatch {
         assert!(k < BATCH, "pair batch full");
         self.len += 1;
         self.pair[k] = pair as u32;
+        let (oi, oj) = (&ki.offset, &kj.offset);
+        self.clumped |= (oi.x != 0.0) | (oi.y != 0.0) | (oi.z != 0.0) | (oj.x != 0.0) | (oj.y != 0.0) | (oj.z != 0.0);
         for c in 0..3 {
             self.d[c][k] = d[c];
             self.vi[c][k] = ki.velocity[c];
@@ -235,15 +276,26 @@ impl PairBatch {
     }
 
     /// Evaluates every pair of the batch with constants `c`, time step `dt` (s) and overlap limit
-    /// `limit` (a fraction of the smaller radius); true when a pair overlaps beyond it.
+    /// `limit` (a fraction of the smaller radius), at the widest vector width the machine has;
+    /// true when a pair overlaps beyond it.
     pub fn evaluate(&mut self, c: &PairConstants, dt: f64, limit: f64) -> bool {
+        self.evaluate_at(Width::widest(), c, dt, limit)
+    }
+
+    /// [`PairBatch::evaluate`] at `width`, or without the vector extensions where the machine
+    /// lacks it. Every width gives the same bits.
+    fn evaluate_at(&mut self, width: Width, c: &PairConstants, dt: f64, limit: f64) -> bool {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2, just checked; the function is safe Rust compiled for it.
-            // One of the workspace's two unsafe blocks (with the prefetch).
+        if width.runs_here() && width != Width::Base {
+            // SAFETY: the CPU has the width's extensions, just checked; the functions are safe
+            // Rust compiled for them. One of the workspace's two unsafe blocks (with the
+            // prefetch).
             #[allow(unsafe_code)]
             unsafe {
-                evaluate_avx2(self, c, dt, limit)
+                match width {
+                    Width::Avx512 => evaluate_avx512(self, c, dt, limit),
+                    _ => evaluate_avx2(self, c, dt, limit),
+                }
             };
             return self.alarm[..self.len].contains(&true);
         }
@@ -291,7 +343,7 @@ impl PairBatch {
         };
         let Some(f) = contact_force(c, &inp, state) else { return false };
         let force = [f.force.x, f.force.y, f.force.z];
-        let m = moments(&g, c.rolling_friction, force, f.elastic_normal_force);
+        let m = moments::<true>(&g, c.rolling_friction, force, f.elastic_normal_force);
         self.store(k, &g, force, &m);
         true
     }
@@ -315,13 +367,23 @@ impl PairBatch {
 /// The torques and rolling-torque magnitudes a contact's force adds to its spheres, as the
 /// one-pair pass computed them: each end's torque about its centre is (∓n·l) × (±F) = −l·(n × F),
 /// and EDEM's type A rolling torque scales with the distance from the body's centre of mass to
-/// the contact point (the arm itself, exactly l for a plain sphere).
+/// the contact point (the arm itself, exactly l for a plain sphere). `CLUMPED`: either sphere may
+/// be part of a clump; when neither is, the arms' square roots (two of the seventeen divisions
+/// and square roots the batch loop takes per cohesive contact, which bound it) are not taken.
 #[inline(always)]
-fn moments(g: &Geometry, rolling_friction: f64, force: [f64; 3], elastic_normal_force: f64) -> Moments {
+fn moments<const CLUMPED: bool>(
+    g: &Geometry,
+    rolling_friction: f64,
+    force: [f64; 3],
+    elastic_normal_force: f64,
+) -> Moments {
     let roll = rolling_friction * elastic_normal_force.abs();
     let nf = cross(g.n, force);
-    let arm_i = pick(g.plain_i, g.li, dot(g.ai, g.ai).sqrt());
-    let arm_j = pick(g.plain_j, g.lj, dot(g.aj, g.aj).sqrt());
+    let (arm_i, arm_j) = if CLUMPED {
+        (pick(g.plain_i, g.li, dot(g.ai, g.ai).sqrt()), pick(g.plain_j, g.lj, dot(g.aj, g.aj).sqrt()))
+    } else {
+        (g.li, g.lj)
+    };
     Moments { ti: each(|c| nf[c] * g.li), tj: each(|c| nf[c] * g.lj), roll_i: roll * arm_i, roll_j: roll * arm_j, roll }
 }
 
@@ -331,14 +393,25 @@ fn evaluate_avx2(b: &mut PairBatch, c: &PairConstants, dt: f64, limit: f64) {
     evaluate_lanes(b, c, dt, limit);
 }
 
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn evaluate_avx512(b: &mut PairBatch, c: &PairConstants, dt: f64, limit: f64) {
+    evaluate_lanes(b, c, dt, limit);
+}
+
 #[inline(always)]
 fn evaluate_lanes(b: &mut PairBatch, c: &PairConstants, dt: f64, limit: f64) {
-    if c.adhesion > 0.0 { evaluate_all::<true>(b, c, dt, limit) } else { evaluate_all::<false>(b, c, dt, limit) }
+    match (c.adhesion > 0.0, b.clumped) {
+        (true, false) => evaluate_all::<true, false>(b, c, dt, limit),
+        (true, true) => evaluate_all::<true, true>(b, c, dt, limit),
+        (false, false) => evaluate_all::<false, false>(b, c, dt, limit),
+        (false, true) => evaluate_all::<false, true>(b, c, dt, limit),
+    }
 }
 
 /// Every slot (the unused ones compute harmless garbage), lane by lane.
 #[inline(always)]
-fn evaluate_all<const ADHESIVE: bool>(b: &mut PairBatch, c: &PairConstants, dt: f64, limit: f64) {
+fn evaluate_all<const ADHESIVE: bool, const CLUMPED: bool>(b: &mut PairBatch, c: &PairConstants, dt: f64, limit: f64) {
     for k in 0..BATCH {
         let g = b.geometry(k, limit);
         let inp = LaneInput {
@@ -352,7 +425,7 @@ fn evaluate_all<const ADHESIVE: bool>(b: &mut PairBatch, c: &PairConstants, dt: 
             breakoff: b.breakoff[k],
         };
         let out = lanes::law::<ADHESIVE>(c, dt, &inp);
-        let m = moments(&g, c.rolling_friction, out.force, out.elastic_normal_force);
+        let m = moments::<CLUMPED>(&g, c.rolling_friction, out.force, out.elastic_normal_force);
         b.store(k, &g, out.force, &m);
         for i in 0..3 {
             b.t[i][k] = out.tangential[i];
@@ -448,7 +521,7 @@ mod tests {
     }
 
     #[test]
-    fn a_batch_gives_the_bits_of_the_one_pair_code_with_and_without_avx2() {
+    fn a_batch_gives_the_bits_of_the_one_pair_code_at_every_vector_width_with_and_without_clumps() {
         let s = paper_soil();
         let dt = 1e-6;
         let mut rng = SplitMix64::new(11);
@@ -456,14 +529,15 @@ mod tests {
             let p =
                 PairParams { restitution: 0.2, static_friction: 0.6, rolling_friction: 0.01, surface_energy: gamma };
             let c = PairConstants::new(&s, &s, &p);
-            for wide in [true, false] {
+            let widths = [Width::Avx512, Width::Avx2, Width::Base].into_iter().filter(|w| w.runs_here());
+            for (width, clumps) in widths.flat_map(|w| [(w, true), (w, false)]) {
                 let mut batch = PairBatch::boxed();
                 let mut cases = Vec::new();
                 for k in 0..BATCH {
                     let centre = vector(&mut rng, 1e-2);
-                    let ki = sphere(&mut rng, centre, k % 3 == 0);
+                    let ki = sphere(&mut rng, centre, clumps && k % 3 == 0);
                     // The second sphere touching the first, just apart, or (rarely) on its centre.
-                    let mut kj = sphere(&mut rng, centre, k % 4 == 0);
+                    let mut kj = sphere(&mut rng, centre, clumps && k % 4 == 0);
                     let gap = (ki.radius + kj.radius) * (1.0 - 4e-3 * rng.next_f64() + 1e-3);
                     if k != 5 {
                         kj.position -= vector(&mut rng, 1.0).normalize() * gap;
@@ -478,12 +552,9 @@ mod tests {
                     batch.push(k, &ki, &kj, &(ki.position - kj.position), &st);
                     cases.push((ki, kj, st));
                 }
-                if wide {
-                    assert!(batch.evaluate(&c, dt, 0.5), "slot 5, on its partner's centre, raises the alarm");
-                    assert_eq!(batch.alarm.iter().take(BATCH).filter(|&&a| a).count(), 1, "and no other");
-                } else {
-                    evaluate_lanes(&mut batch, &c, dt, 0.5);
-                }
+                assert_eq!(batch.clumped, clumps);
+                assert!(batch.evaluate_at(width, &c, dt, 0.5), "slot 5, on its partner's centre, raises the alarm");
+                assert_eq!(batch.alarm.iter().take(BATCH).filter(|&&a| a).count(), 1, "and no other");
                 let (mut common, mut contacts) = (0, 0);
                 for (k, (ki, kj, st)) in cases.iter().enumerate() {
                     assert_eq!(batch.pair(k), k);
@@ -492,7 +563,7 @@ mod tests {
                     common += usize::from(batch.ok[k]);
                     let got = batch.result(k, &c, &mut b, dt);
                     contacts += usize::from(got.is_some());
-                    assert!(same(&got, &want), "slot {k} (γ = {gamma}, AVX2 {wide})");
+                    assert!(same(&got, &want), "slot {k} (γ = {gamma}, {width:?}, clumps {clumps})");
                     assert_eq!(a, b, "slot {k}: the state");
                 }
                 assert!(common > BATCH / 2, "most pairs take the branch-free law ({common})");
