@@ -36,6 +36,12 @@ fn calibrate_runs_the_whole_pipeline_writes_every_report_section_and_resumes_aft
     assert!(text.contains("continuing campaign"), "the stage-1 campaign was picked up again:\n{text}");
     assert!(text.contains("runs already finished"), "{text}");
     assert_eq!(text.matches("submitted campaign").count(), 2, "only stage 2 and the field check are new:\n{text}");
+    // The local workers ran in the data folder, and the folders of the runs the kill cut short
+    // were cleared: nothing is left there.
+    let left: Vec<_> = std::fs::read_dir(dir.join("work"))
+        .map(|d| d.flatten().flat_map(|w| std::fs::read_dir(w.path()).into_iter().flatten().flatten()).collect())
+        .unwrap_or_default();
+    assert!(left.is_empty(), "run folders left behind: {:?}", left.iter().map(|e| e.path()).collect::<Vec<_>>());
 
     // What a researcher reads, with numbers.
     for section in [

@@ -27,7 +27,7 @@ use wire::{CampaignSpec, CampaignView, DesignSpec, FixedFrom, RunView, Target};
 pub struct CalibrateArgs {
     /// A calibration file (TOML, as examples/calibrations/paper.toml); default: the paper's.
     pub file: Option<PathBuf>,
-    /// Folder of the database and the report.
+    /// Folder of the database, the report and the local workers' runs (`work/`).
     #[arg(long, default_value = "demcal-data")]
     pub data_dir: PathBuf,
     /// Scale of every run: `quick` (default of the paper file), `paper`, `tiny`.
@@ -104,10 +104,18 @@ async fn start_local(args: &CalibrateArgs, preset: &str) -> Result<(Api, Local)>
     let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
     let workers = args.workers.unwrap_or(if preset == "paper" { 1 } else { cores }).max(1);
     let threads = args.threads.unwrap_or((cores / workers).max(1));
+    // The local workers run in the data folder, not in the system's temporary one: a run cut
+    // short when `demcal calibrate` was stopped leaves its folder there, and this start, the only
+    // user of `work/`, clears it (the run itself is leased again from the database).
+    let work_root = args.data_dir.join("work");
+    if work_root.exists() {
+        std::fs::remove_dir_all(&work_root).with_context(|| format!("clear {}", work_root.display()))?;
+    }
     for k in 0..workers {
         let mut c = worker::WorkerConfig::new(url.clone(), work.clone());
         c.threads = threads;
         c.name = format!("local-{}", k + 1);
+        c.work_dir = work_root.join(&c.name);
         c.poll = Duration::from_millis(300);
         let rx = rx.clone();
         tasks.push(tokio::spawn(async move {
