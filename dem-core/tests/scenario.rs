@@ -19,12 +19,9 @@ fn example_text(name: &str) -> String {
     std::fs::read_to_string(examples().join(name)).unwrap()
 }
 
-/// A fresh, empty folder under the system's temporary folder.
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("demcal-scenario-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A fresh, empty folder under the system's temporary folder, removed when dropped.
+fn temp_dir(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new().prefix(&format!("demcal-scenario-test-{name}-")).tempdir().unwrap()
 }
 
 fn run(s: &Scenario, out: &Path) -> RunSummary {
@@ -77,9 +74,9 @@ fn drop_example_rebounds_at_its_restitution() {
     s.simulation.duration = 0.25; // past the first rebound's apex at ≈ 0.215 s
     s.output.vtk = false;
     let out = temp_dir("drop");
-    let summary = run(&s, &out);
+    let summary = run(&s, out.path());
     assert!(matches!(summary.outcome, RunOutcome::Finished { .. }), "{:?}", summary.outcome);
-    let (h, rows) = read_series(&out.join("series.csv"));
+    let (h, rows) = read_series(&out.path().join("series.csv"));
     let (z, vz) = (column(&h, &rows, "ball.z"), column(&h, &rows, "ball.vz"));
     let radius = s.particles[0].radius.unwrap();
     let drop = z[0] - radius;
@@ -138,9 +135,9 @@ fn a_scenario_run_twice_writes_identical_series() {
     for (k, threads) in [1, 2, 2].into_iter().enumerate() {
         let out = temp_dir(&format!("repeat{k}"));
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        let summary = pool.install(|| run(&s, &out));
+        let summary = pool.install(|| run(&s, out.path()));
         assert!(matches!(summary.outcome, RunOutcome::Finished { .. }));
-        files.push(std::fs::read(out.join("series.csv")).unwrap());
+        files.push(std::fs::read(out.path().join("series.csv")).unwrap());
     }
     let (h, rows) = parse_series(std::str::from_utf8(&files[0]).unwrap());
     assert!(column(&h, &rows, "contacts").iter().any(|&c| c > 0.0), "the run never reached a contact");
@@ -154,13 +151,13 @@ fn vtk_snapshots_have_a_point_per_sphere_and_the_documented_fields() {
     s.simulation.duration = 0.004;
     s.output.vtk_interval = Some(0.002);
     let out = temp_dir("vtk");
-    let summary = run(&s, &out);
+    let summary = run(&s, out.path());
     assert_eq!(summary.vtk_frames, 3);
     for f in ["particles_000002.vtk", "walls_000002.vtk", "particles.vtk.series", "series.csv", "summary.json"] {
-        assert!(out.join(f).exists(), "{f} missing");
+        assert!(out.path().join(f).exists(), "{f} missing");
         assert!(summary.files.iter().any(|n| n == f), "{f} not in the summary");
     }
-    let text = std::fs::read_to_string(out.join("particles_000001.vtk")).unwrap();
+    let text = std::fs::read_to_string(out.path().join("particles_000001.vtk")).unwrap();
     assert!(text.starts_with("# vtk DataFile Version 3.0\n"));
     assert!(text.contains("\nASCII\nDATASET POLYDATA\n"));
     let spheres = summary.spheres;
@@ -185,7 +182,7 @@ fn vtk_snapshots_have_a_point_per_sphere_and_the_documented_fields() {
     for l in &lines[at + 1..at + 1 + spheres] {
         assert_eq!(l.split(' ').filter(|v| v.parse::<f64>().is_ok()).count(), 3, "{l}");
     }
-    let walls = std::fs::read_to_string(out.join("walls_000000.vtk")).unwrap();
+    let walls = std::fs::read_to_string(out.path().join("walls_000000.vtk")).unwrap();
     // The closed box: 8 corners, 12 triangles.
     assert!(walls.contains("\nPOINTS 8 double\n") && walls.contains("\nPOLYGONS 12 48\n"), "{walls}");
     assert!(walls.contains("\nCELL_DATA 12\nSCALARS wall int 1\n"));
@@ -199,14 +196,14 @@ fn a_diverged_run_reports_its_step_and_writes_no_broken_rows() {
         + "\n[[particles]]\nradius = 0.005\nposition = [0.001, 0, 0.105]\nmaterial = \"soil\"\n";
     let s = Scenario::from_toml_str(&text).unwrap();
     let out = temp_dir("diverged");
-    let summary = run(&s, &out);
+    let summary = run(&s, out.path());
     let RunOutcome::Diverged { at_step, .. } = summary.outcome else { panic!("{:?}", summary.outcome) };
     assert!(at_step >= 1 && summary.steps == at_step, "{summary:?}");
-    let (_, rows) = read_series(&out.join("series.csv"));
+    let (_, rows) = read_series(&out.path().join("series.csv"));
     assert!(rows.iter().flatten().all(|v| v.is_finite()));
     assert!(rows.iter().all(|r| r[1] < at_step as f64), "a row of the diverged step was written");
     let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("summary.json")).unwrap()).unwrap();
     assert_eq!(json["outcome"]["outcome"], "diverged");
 }
 
@@ -215,12 +212,12 @@ fn a_particle_leaving_the_domain_is_deleted_counted_and_its_probe_goes_blank() {
     // Two spheres in free fall, one already moving down fast; the domain's floor is 5 cm down.
     let s = example("leave.toml");
     let out = temp_dir("domain");
-    let summary = run(&s, &out);
+    let summary = run(&s, out.path());
     assert_eq!(summary.outcome, RunOutcome::Finished { steps: summary.steps });
     assert_eq!((summary.particles, summary.lost_particles), (1, 1));
     // The fast sphere leaves at t ≈ 0.024 s (z = −2t − g t²/2 = −0.05 m); the slow one falls
     // 4.9 cm in the 0.1 s and stays.
-    let csv = std::fs::read_to_string(out.join("series.csv")).unwrap();
+    let csv = std::fs::read_to_string(out.path().join("series.csv")).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
@@ -243,7 +240,7 @@ fn a_particle_leaving_the_domain_is_deleted_counted_and_its_probe_goes_blank() {
     let t = blank_from.expect("the fast sphere's probe goes blank once it is deleted");
     assert!((0.024..0.03).contains(&t), "deleted at t = {t}");
     // The last snapshot has one sphere, and it keeps its id.
-    let vtk = std::fs::read_to_string(out.join("particles_000002.vtk")).unwrap();
+    let vtk = std::fs::read_to_string(out.path().join("particles_000002.vtk")).unwrap();
     let ids = vtk.split("SCALARS id int 1\nLOOKUP_TABLE default\n").nth(1).unwrap();
     assert_eq!(ids.lines().next(), Some("1"), "{vtk}");
     assert!(vtk.contains("POINTS 1 double"), "{vtk}");

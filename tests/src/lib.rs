@@ -55,21 +55,62 @@ pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
-/// Writes `contents` to a fresh temporary file named `name` and returns its path.
-pub fn temp_file(name: &str, contents: &str) -> PathBuf {
+/// A fresh folder under the system's temporary folder, removed with everything in it when the
+/// value is dropped, unless the test is failing: then it stays, for a look at what the test left
+/// (its path is in the folder's name and in most failure messages).
+#[derive(Debug)]
+pub struct Scratch {
+    /// The folder to remove.
+    root: PathBuf,
+    /// What the value stands for: the folder, or a file in it.
+    path: PathBuf,
+}
+
+impl Scratch {
+    /// The path `name` inside the folder (not created), for a command that makes it itself; the
+    /// folder is still removed when the value is dropped.
+    pub fn within(mut self, name: &str) -> Scratch {
+        self.path = self.root.join(name);
+        self
+    }
+}
+
+impl std::ops::Deref for Scratch {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.path
+    }
+}
+
+impl AsRef<Path> for Scratch {
+    fn as_ref(&self) -> &Path {
+        &self.path
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        if !std::thread::panicking() {
+            let _ = std::fs::remove_dir_all(&self.root);
+        }
+    }
+}
+
+/// Writes `contents` to a fresh temporary file named `name`; the value stands for its path.
+pub fn temp_file(name: &str, contents: &str) -> Scratch {
     let dir = std::env::temp_dir().join(format!("demcal-test-{}-{}", std::process::id(), unique()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     let path = dir.join(name);
     std::fs::write(&path, contents).expect("write temp file");
-    path
+    Scratch { root: dir, path }
 }
 
 /// A fresh temporary folder.
-pub fn temp_dir(name: &str) -> PathBuf {
+pub fn temp_dir(name: &str) -> Scratch {
     let dir = std::env::temp_dir().join(format!("demcal-test-{}-{}-{name}", std::process::id(), unique()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
+    Scratch { root: dir.clone(), path: dir }
 }
 
 fn unique() -> u64 {

@@ -1,7 +1,7 @@
 //! `demcal run` as a user runs it: an example scenario to files and a JSON summary, and bad
 //! scenarios that end with a message naming the field.
 
-use demcal_tests::{demcal, stderr, stdout, temp_file};
+use demcal_tests::{Scratch, demcal, stderr, stdout, temp_dir, temp_file};
 use std::path::PathBuf;
 
 fn example(name: &str) -> PathBuf {
@@ -12,10 +12,9 @@ fn path(p: &std::path::Path) -> &str {
     p.to_str().expect("utf-8 path")
 }
 
-fn out_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("demcal-cli-run-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+/// An output folder that `demcal run` is to make.
+fn out_dir(name: &str) -> Scratch {
+    temp_dir(&format!("run-{name}")).within("out")
 }
 
 #[test]

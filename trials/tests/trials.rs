@@ -9,17 +9,27 @@ use std::path::PathBuf;
 use trials::trial::slide::{SlideSetup, run_with};
 use trials::{Measurement, Preset, SoilParams, TrialConfig, TrialKind, TrialReport, run_trial};
 
-fn dir(name: &str) -> PathBuf {
-    std::env::temp_dir().join(format!("demcal-trials-{}-{name}", std::process::id()))
+/// A trial's output folder (not yet made: the trial makes it), in a fresh temporary folder that
+/// is removed when the value is dropped.
+struct Out {
+    _root: tempfile::TempDir,
+    path: PathBuf,
 }
 
-fn out_dir(name: &str) -> PathBuf {
-    let d = dir(name);
-    let _ = std::fs::remove_dir_all(&d);
-    d
+fn out_dir(name: &str) -> Out {
+    let root = tempfile::Builder::new().prefix(&format!("demcal-trials-{name}-")).tempdir().unwrap();
+    Out { path: root.path().join("out"), _root: root }
 }
 
-fn run(kind: TrialKind, preset: Preset, params: SoilParams, seed: u64, threads: usize, name: &str) -> TrialReport {
+/// The trial's report and its output folder.
+fn run(
+    kind: TrialKind,
+    preset: Preset,
+    params: SoilParams,
+    seed: u64,
+    threads: usize,
+    name: &str,
+) -> (TrialReport, Out) {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     let mut reports = 0;
     let mut progress = |_: &trials::Progress| {
@@ -28,23 +38,24 @@ fn run(kind: TrialKind, preset: Preset, params: SoilParams, seed: u64, threads: 
     };
     let out = out_dir(name);
     let report = pool.install(|| {
-        let mut cfg = TrialConfig { preset, params, seed, out_dir: out.clone(), vtk: false, progress: &mut progress };
+        let mut cfg =
+            TrialConfig { preset, params, seed, out_dir: out.path.clone(), vtk: false, progress: &mut progress };
         run_trial(kind, &mut cfg).unwrap()
     });
     assert!(reports > 0, "progress was reported");
-    report
+    (report, out)
 }
 
 #[test]
 fn slide_trial_is_reproducible_by_seed_whatever_the_thread_count_and_reports_its_cost() {
     let p = SoilParams::default();
-    let a = run(TrialKind::Slide, Preset::Tiny, p, 3, 1, "slide-a");
-    let b = run(TrialKind::Slide, Preset::Tiny, p, 3, 2, "slide-b");
+    let (a, out) = run(TrialKind::Slide, Preset::Tiny, p, 3, 1, "slide-a");
+    let (b, _) = run(TrialKind::Slide, Preset::Tiny, p, 3, 2, "slide-b");
     assert!(a.response.is_some(), "{:?}", a.error);
     assert_eq!(a.response, b.response);
     assert_eq!(a.run.steps, b.run.steps);
     assert!(a.run.particles > 10 && a.run.spheres > a.run.particles && a.run.wall_time_s > 0.0);
-    let out = dir("slide-a");
+    let out = &out.path;
     assert!(out.join("slide.svg").is_file() && out.join("result.json").is_file());
     let svg = std::fs::read_to_string(out.join("slide.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("onset"));
@@ -66,8 +77,14 @@ fn sticky_sample_slides_at_atan_mu_at_low_friction_and_never_holds_past_it() {
         p.set("soil_steel.static_friction", mu).unwrap();
         let out = out_dir(&format!("rigid-{mu}"));
         let mut progress = |_: &trials::Progress| ControlFlow::Continue(());
-        let mut cfg =
-            TrialConfig { preset: Preset::Tiny, params: p, seed: 5, out_dir: out, vtk: false, progress: &mut progress };
+        let mut cfg = TrialConfig {
+            preset: Preset::Tiny,
+            params: p,
+            seed: 5,
+            out_dir: out.path.clone(),
+            vtk: false,
+            progress: &mut progress,
+        };
         let setup = SlideSetup { tilt_rate_deg_s: 5.0, ..SlideSetup::for_preset(Preset::Tiny) };
         let r = run_with(&mut cfg, setup).unwrap();
         let angle = r.response.unwrap_or_else(|| panic!("no slide at μ = {mu}: {:?}", r.error));
@@ -87,27 +104,27 @@ fn sticky_sample_slides_at_atan_mu_at_low_friction_and_never_holds_past_it() {
 #[test]
 fn repose_trial_is_reproducible_and_measures_a_pile_on_the_quick_preset() {
     let p = SoilParams::default();
-    let a = run(TrialKind::Repose, Preset::Quick, p, 2, 2, "repose-a");
-    let b = run(TrialKind::Repose, Preset::Quick, p, 2, 1, "repose-b");
+    let (a, out) = run(TrialKind::Repose, Preset::Quick, p, 2, 2, "repose-a");
+    let (b, _) = run(TrialKind::Repose, Preset::Quick, p, 2, 1, "repose-b");
     assert_eq!(a.response, b.response, "the same seed gives the same pile on 1 and 2 threads");
     let Some(Measurement::Repose(m)) = &a.measurement else { panic!("no pile measured: {:?}", a.error) };
     assert!((15.0..60.0).contains(&m.mean_deg), "{}", m.mean_deg);
     assert!(m.height_m > 0.01 && m.base_radius_m > m.height_m);
-    let svg = std::fs::read_to_string(dir("repose-a").join("pile.svg")).unwrap();
+    let svg = std::fs::read_to_string(out.path.join("pile.svg")).unwrap();
     assert!(svg.starts_with("<svg") && !svg.contains("NaN"));
 }
 
 #[test]
 fn field_trial_measures_three_tagged_layers_reproducibly_and_draws_them() {
-    let r = run(TrialKind::Field, Preset::Tiny, SoilParams::default(), 1, 2, "field");
-    let again = run(TrialKind::Field, Preset::Tiny, SoilParams::default(), 1, 1, "field-1");
+    let (r, out) = run(TrialKind::Field, Preset::Tiny, SoilParams::default(), 1, 2, "field");
+    let (again, _) = run(TrialKind::Field, Preset::Tiny, SoilParams::default(), 1, 1, "field-1");
     assert_eq!(r.response, again.response, "the same seed on 1 and 2 threads");
     assert_eq!(r.run.steps, again.run.steps);
     let Some(Measurement::Field(m)) = &r.measurement else { panic!("no field measurement: {:?}", r.error) };
     assert_eq!(m.layers.len(), 3);
     assert!(m.layers.iter().all(|l| l.count > 10 && l.share_displaced > 0.5), "{:?}", m.layers);
     assert!(r.response.is_some_and(|d| d > 0.0));
-    assert!(dir("field").join("layers.svg").is_file());
+    assert!(out.path.join("layers.svg").is_file());
 }
 
 /// The paper's finding (§5.4): the deep layer is thrown farther along the machine direction than
@@ -115,7 +132,7 @@ fn field_trial_measures_three_tagged_layers_reproducibly_and_draws_them() {
 #[test]
 #[ignore = "quick preset: about two minutes in a release build"]
 fn field_trial_moves_deeper_layers_farther_than_shallow_ones_beyond_their_scatter() {
-    let r = run(TrialKind::Field, Preset::Quick, SoilParams::default(), 1, 2, "field-quick");
+    let (r, _) = run(TrialKind::Field, Preset::Quick, SoilParams::default(), 1, 2, "field-quick");
     let Some(Measurement::Field(m)) = &r.measurement else { panic!("no field measurement: {:?}", r.error) };
     let layer = |tag: u32| m.layers.iter().find(|l| l.tag == tag).expect("three layers");
     let (shallow, deep) = (layer(0), layer(2));
@@ -142,7 +159,7 @@ fn repose_angles(p: SoilParams, seeds: &[u64], name: &str) -> (f64, f64) {
     let a: Vec<f64> = seeds
         .iter()
         .filter_map(|&s| {
-            let r = run(TrialKind::Repose, Preset::Quick, p, s, 2, &format!("{name}-{s}"));
+            let (r, _) = run(TrialKind::Repose, Preset::Quick, p, s, 2, &format!("{name}-{s}"));
             if r.response.is_none() {
                 eprintln!("{name} seed {s}: {:?}", r.error);
             }
