@@ -299,6 +299,8 @@ impl PairBatch {
             };
             return self.alarm[..self.len].contains(&true);
         }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = width; // only the baseline there
         evaluate_lanes(self, c, dt, limit);
         self.alarm[..self.len].contains(&true)
     }
