@@ -102,10 +102,11 @@ impl PairPass<'_> {
             (st, o, t, su) = (st_r, o_r, t_r, su_r);
             tasks.push((b * block, &pairs[range], st_b, o_b, t_b, su_b));
         }
-        // The blocks go to the threads largest first, from one queue: rayon's halving of the
-        // list in order left one thread idle at the end of the pass for up to a block's time,
-        // the blocks being as unequal as the parts of the pile they cover.
-        tasks.sort_by_key(|t| std::cmp::Reverse(t.1.len()));
+        // The blocks in sphere order: each thread's share of them is then the spheres it placed
+        // in the opening pass and gathers after, in its own cache, and a thread done early takes
+        // what is left of the other's, a block at a time. (Sorted largest first, for balance, a
+        // share's blocks lie all over the pile: that ran about 4 % slower at 5,000 spheres on 2
+        // threads.)
         for_each_task(tasks, PairBatch::boxed, |batch, task| self.block(batch, task));
     }
 

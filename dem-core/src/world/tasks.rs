@@ -1,19 +1,28 @@
-//! A step's parallel passes: tasks handed out from one queue, and the end of a pass awaited by
-//! polling.
+//! A step's parallel passes: each thread takes its own share of the tasks, then what is left of
+//! the others', and the end of a pass is awaited by polling.
+//!
+//! A step's passes (the opening pass, the pair pass and the gather) each split the bodies or
+//! spheres into tasks in the same order. A thread's share is the same contiguous stretch of them
+//! in every pass, by its index in the pool, so the state a thread wrote in one pass is in its own
+//! core's cache in the next. Taken from one queue, each task went to whichever thread came
+//! first, and the lines moved between the cores' caches at every pass (measured on the peer
+//! benchmark on 2 threads, in alternation: shares ran 10 % faster at 5,000 spheres, 6 % at
+//! 20,000 and 9 % at 80,000).
 //!
 //! A rayon pass ends with its caller waiting on a latch, and a thread that waits there for more
 //! than a few tens of microseconds goes to sleep; on a virtual machine its core may then be
 //! handed to another guest, and waking it took milliseconds (see [`crate::keep_awake`], which
-//! keeps the other threads polling between passes). Here the caller takes tasks from the queue
-//! like any other thread and then polls until the last task has ended. Which thread runs a task
+//! keeps the other threads polling between passes). Here the caller takes tasks like any other
+//! thread and then polls until the last task has ended. Which thread runs a task
 //! does not change what the task computes, so the bits do not depend on the thread count.
 
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// Runs `f` on every task, in the queue's order of taking, on the current pool's threads (from
-/// outside a pool, on the global pool's and the caller's), each with a scratch value from `init`;
-/// on one thread, in order on the caller's.
+/// Runs `f` on every task on the current pool's threads (from outside a pool, on the global
+/// pool's and the caller's), each with a scratch value from `init`: thread t of T first takes,
+/// in order, the tasks of the t-th of T equal stretches of the list, then those left of the
+/// next stretches. On one thread, in order on the caller's.
 pub(super) fn for_each_task<T: Send, S>(tasks: Vec<T>, init: impl Fn() -> S + Sync, f: impl Fn(&mut S, T) + Sync) {
     let threads = rayon::current_num_threads();
     if threads <= 1 || tasks.len() <= 1 {
@@ -22,7 +31,12 @@ pub(super) fn for_each_task<T: Send, S>(tasks: Vec<T>, init: impl Fn() -> S + Sy
         return;
     }
     let n = tasks.len();
-    let queue = Mutex::new(tasks.into_iter());
+    // Each thread owns a contiguous share of the tasks, the same share pass after pass (by its
+    // index in the pool), so that the bodies a thread wrote in one pass are in its own cache in
+    // the next; a thread done with its share takes what is left of the others'.
+    let slots: Vec<Mutex<Option<T>>> = tasks.into_iter().map(|t| Mutex::new(Some(t))).collect();
+    let share = |r: usize| r * n / threads..(r + 1) * n / threads;
+    let next: Vec<AtomicUsize> = (0..threads).map(|r| AtomicUsize::new(share(r).start)).collect();
     let ended = AtomicUsize::new(0);
     // Counts a task as ended however it ends, so that a panic in one reaches the scope's end
     // (which raises it here) instead of leaving the caller polling for ever.
@@ -34,11 +48,18 @@ pub(super) fn for_each_task<T: Send, S>(tasks: Vec<T>, init: impl Fn() -> S + Sy
     }
     let work = || {
         let mut scratch = None;
-        loop {
-            let next = queue.lock().unwrap_or_else(|e| e.into_inner()).next();
-            let Some(task) = next else { break };
-            let _ended = Ended(&ended);
-            f(scratch.get_or_insert_with(&init), task);
+        let own = rayon::current_thread_index().unwrap_or(0) % threads;
+        for r in (0..threads).map(|k| (own + k) % threads) {
+            let end = share(r).end;
+            loop {
+                let i = next[r].fetch_add(1, Ordering::AcqRel);
+                if i >= end {
+                    break;
+                }
+                let Some(task) = slots[i].lock().unwrap_or_else(|e| e.into_inner()).take() else { continue };
+                let _ended = Ended(&ended);
+                f(scratch.get_or_insert_with(&init), task);
+            }
         }
     };
     rayon::in_place_scope(|s| {
