@@ -13,8 +13,8 @@
 //! than a few tens of microseconds goes to sleep; on a virtual machine its core may then be
 //! handed to another guest, and waking it took milliseconds (see [`crate::keep_awake`], which
 //! keeps the other threads polling between passes). Here the caller takes tasks like any other
-//! thread and then polls until the last task has ended. Which thread runs a task
-//! does not change what the task computes, so the bits do not depend on the thread count.
+//! thread and then polls until the last task has ended. Which thread runs a task does not change
+//! what the task computes, so the bits do not depend on the thread count.
 
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -31,9 +31,7 @@ pub(super) fn for_each_task<T: Send, S>(tasks: Vec<T>, init: impl Fn() -> S + Sy
         return;
     }
     let n = tasks.len();
-    // Each thread owns a contiguous share of the tasks, the same share pass after pass (by its
-    // index in the pool), so that the bodies a thread wrote in one pass are in its own cache in
-    // the next; a thread done with its share takes what is left of the others'.
+    // Each task in a slot of its own, taken once; `next[r]` is the next untaken task of share r.
     let slots: Vec<Mutex<Option<T>>> = tasks.into_iter().map(|t| Mutex::new(Some(t))).collect();
     let share = |r: usize| r * n / threads..(r + 1) * n / threads;
     let next: Vec<AtomicUsize> = (0..threads).map(|r| AtomicUsize::new(share(r).start)).collect();
