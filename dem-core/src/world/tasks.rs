@@ -54,7 +54,8 @@ pub(super) fn for_each_task<T: Send, S>(tasks: Vec<T>, init: impl Fn() -> S + Sy
                 if i >= end {
                     break;
                 }
-                let Some(task) = slots[i].lock().unwrap_or_else(|e| e.into_inner()).take() else { continue };
+                let task = slots[i].lock().unwrap_or_else(|e| e.into_inner()).take();
+                let task = task.expect("each slot is claimed once, by the counter of its share");
                 let _ended = Ended(&ended);
                 f(scratch.get_or_insert_with(&init), task);
             }
