@@ -3,9 +3,10 @@
 //! One step is velocity Verlet: a half kick of velocities and angular momenta with the forces of
 //! the last step, a drift of positions and orientations, new contact forces, and a second half
 //! kick. Pair forces are summed per sphere in blocks of spheres ([`pair_pass`]) and then gathered
-//! per body in a fixed order, with no atomics or thread-local sums, so 1 and 2 threads give
-//! bit-identical states.
+//! per body in a fixed order ([`gather`]), with no atomics or thread-local sums, so 1 and 2
+//! threads give bit-identical states.
 
+mod gather;
 mod opening_pass;
 mod pair_batch;
 mod pair_pass;
@@ -13,7 +14,7 @@ mod phase_times;
 mod reorder;
 mod tasks;
 
-use crate::contact::{ContactInput, ContactState, PairConstants, contact_force, rolling};
+use crate::contact::{ContactState, PairConstants};
 use crate::domain::Domain;
 use crate::error::{DemError, Result};
 use crate::material::MaterialTable;
@@ -21,11 +22,11 @@ use crate::math::{Quat, Vec3, unit};
 use crate::neighbor::NeighborList;
 use crate::outcome::RunOutcome;
 use crate::particle::{Bodies, Spheres};
-use crate::prefetch::prefetch;
 use crate::timestep::{DEFAULT_FRACTION, rayleigh};
 use crate::wall::{FarMarks, Pose, Wall};
-use opening_pass::{Chunk, OpeningPass, WRITE_AHEAD};
-use pair_pass::{PairPass, SphereSum, arm_length};
+use gather::{BodyChunk, Gather};
+use opening_pass::{Chunk, OpeningPass};
+use pair_pass::{PairPass, SphereSum};
 pub use phase_times::PhaseTimes;
 use rayon::prelude::*;
 pub use reorder::DEFAULT_SORT_INTERVAL;
@@ -887,20 +888,31 @@ impl World {
         .run(&mut self.neighbors, &mut self.pair_out, &mut self.pair_touch, &mut self.sphere_sum);
         self.contacts_recorded = self.record_contacts;
         t0 = PhaseTimes::lap(&mut self.times.pairs, t0);
-        let (spheres, constants, kin, sums) = (&self.spheres, &self.constants, &self.kin, &self.sphere_sum);
-
-        let walls = &self.walls;
-        let wall_far = &self.wall_far;
-        let wall_range = &self.wall_range;
-        let all_far = FarMarks::all_far_mask(walls.len());
-        let (pairs_out, touching, nl) = (&self.pair_out, &self.pair_touch, &self.neighbors);
-        // Gather per body, sphere by sphere: the sphere's pair sums (its in-block pairs, then its
-        // straddling pairs, each in list order), then walls in wall order. Wall contacts are kept per body, so each body's gather owns its state.
-        let g = self.gravity;
-        let bs = &self.body_spheres;
-        let alarm = &self.alarm;
         let bd = &mut self.bodies;
-        let (bpos, bq, bmass, binertia) = (&bd.position, &bd.orientation, &bd.mass, &bd.inertia);
+        let gather = Gather {
+            gravity: self.gravity,
+            kick,
+            dt,
+            spheres: &self.spheres,
+            kin: &self.kin,
+            sums: &self.sphere_sum,
+            pairs_out: &self.pair_out,
+            touching: &self.pair_touch,
+            neighbors: &self.neighbors,
+            constants: &self.constants,
+            nmat,
+            walls: &self.walls,
+            poses: &poses,
+            placed: &placed,
+            wall_far: &self.wall_far,
+            wall_range: &self.wall_range,
+            body_spheres: &self.body_spheres,
+            alarm: &self.alarm,
+            position: &bd.position,
+            orientation: &bd.orientation,
+            mass: &bd.mass,
+            inertia: &bd.inertia,
+        };
         self.wall_push.resize(bd.force.len().div_ceil(BODY_CHUNK), Vec::new());
         // In chunks of bodies with a plain loop inside: zipping a dozen per-body iterators costs
         // more than the bookkeeping of a body without contacts.
@@ -919,147 +931,18 @@ impl World {
         for_each_task(
             chunks,
             || (),
-            |_, (chunk, (((((((forces, torques), rolls), contacts_), push), vels), moms), omegas))| {
-                push.clear();
-                for k in 0..forces.len() {
-                    let b = chunk * BODY_CHUNK + k;
-                    // Only written here: asked for ahead, as in the opening pass.
-                    if k + WRITE_AHEAD < forces.len() {
-                        prefetch(&forces[k + WRITE_AHEAD]);
-                        prefetch(&torques[k + WRITE_AHEAD]);
-                        prefetch(&rolls[k + WRITE_AHEAD]);
-                    }
-                    let (force, torque, roll) = (&mut forces[k], &mut torques[k], &mut rolls[k]);
-                    let contacts = &mut contacts_[k];
-                    let (vel, mom, omega) = (&mut vels[k], &mut moms[k], &mut omegas[k]);
-                    let (pos, q, mass, inertia) = (&bpos[b], &bq[b], &bmass[b], &binertia[b]);
-                    let (mut f, mut t, mut r) = (g * *mass, Vec3::zeros(), 0.0);
-                    for c in contacts.iter_mut() {
-                        c.seen = false;
-                    }
-                    for s in bs[b] as usize..bs[b + 1] as usize {
-                        // This sphere's in-block sums, then its straddling pairs in list order. It
-                        // is their second sphere: its force is −F, its normal −n, and its torque
-                        // about its centre (n·l) × (−F) = −l·(n × F).
-                        let sum = &sums[s];
-                        let (mut fs, mut ts, mut rs) = (sum.force, sum.torque, sum.roll);
-                        // A plain sphere's arm is zero: its packed record's second line is not read.
-                        let plain = spheres.offset[s] == Vec3::zeros();
-                        let offset = if plain { Vec3::zeros() } else { kin[s].offset };
-                        let rad = spheres.radius[s];
-                        for &k in &nl.cross[nl.cross_start[s] as usize..nl.cross_start[s + 1] as usize] {
-                            if !touching[k as usize] {
-                                continue;
-                            }
-                            let o = &pairs_out[k as usize];
-                            let lever = rad - 0.5 * o.overlap;
-                            fs -= o.force;
-                            ts -= o.normal.cross(&o.force) * lever;
-                            rs += o.roll * arm_length(&offset, &o.normal, lever);
-                        }
-                        f += fs;
-                        t += if plain { ts } else { offset.cross(&fs) + ts };
-                        r += rs;
-                        // Far from every wall, the sphere's position and material are not read:
-                        // most spheres of a pile touch no wall, and the gather then reads fewer
-                        // streams of memory.
-                        let far = wall_far.far(s);
-                        if all_far.is_some_and(|m| far & m == m) {
-                            continue;
-                        }
-                        // Read in place: copied to a local, the position went to the stack in one
-                        // split of its three numbers and came back in another, which the store
-                        // buffer cannot forward (measured at 80,000 spheres on 2 threads: 38 % of
-                        // the gather's samples sat on that reload).
-                        let x = &spheres.position[s];
-                        let mat = spheres.material[s] as usize;
-                        for (w, wall) in walls.iter().enumerate() {
-                            if FarMarks::skips(far, w) {
-                                continue; // cannot reach it before the marks are next made
-                            }
-                            let Some(c) = &constants[mat * nmat + wall.material as usize] else { continue };
-                            let mut mesh_hits = Vec::new();
-                            let single;
-                            let hits: &[crate::wall::WallHit] = if let crate::wall::Placed::Mesh(..) = placed[w] {
-                                placed[w].hits(x, rad, wall_range[w], &mut mesh_hits);
-                                &mesh_hits
-                            } else {
-                                single = placed[w].hit(x, rad, wall_range[w]);
-                                if single.is_none() && contacts.is_empty() {
-                                    continue; // nothing to keep and nothing touching
-                                }
-                                single.as_slice()
-                            };
-                            for hit in hits {
-                                let found = contacts
-                                    .iter()
-                                    .position(|k| k.sphere == s as u32 && k.wall == w as u16 && k.key == hit.key);
-                                let idx = match found {
-                                    Some(i) => i,
-                                    // A sphere rolling from one triangle of a mesh onto the next keeps
-                                    // its contact: an unclaimed contact of this sphere with this wall
-                                    // from the last step is handed over, tangential history and all, so
-                                    // a triangulated plane behaves as the analytic one.
-                                    None if let Some(i) = contacts.iter().position(|k| {
-                                        k.sphere == s as u32 && k.wall == w as u16 && !k.seen && k.state.formed()
-                                    }) =>
-                                    {
-                                        contacts[i].key = hit.key;
-                                        i
-                                    }
-                                    None => {
-                                        if hit.overlap < 0.0 {
-                                            continue; // not touching and no contact to keep
-                                        }
-                                        contacts.push(WallContact {
-                                            sphere: s as u32,
-                                            wall: w as u16,
-                                            key: hit.key,
-                                            state: ContactState::default(),
-                                            seen: false,
-                                        });
-                                        contacts.len() - 1
-                                    }
-                                };
-                                let arm = hit.point - pos;
-                                let v = *vel + omega.cross(&arm) - poses[w].velocity_at(&hit.point);
-                                let inp = ContactInput {
-                                    overlap: hit.overlap,
-                                    normal: hit.normal,
-                                    relative_velocity: v,
-                                    r_star: rad,
-                                    m_star: *mass,
-                                    dt,
-                                };
-                                let entry = &mut contacts[idx];
-                                entry.seen = true;
-                                if let Some(cf) = contact_force(c, &inp, &mut entry.state) {
-                                    f += cf.force;
-                                    t += arm.cross(&cf.force);
-                                    r += rolling::torque_magnitude(
-                                        c.rolling_friction,
-                                        cf.elastic_normal_force,
-                                        arm.norm(),
-                                    );
-                                    push.push(WallPush { wall: w as u16, force: cf.force, point: hit.point });
-                                }
-                            }
-                        }
-                    }
-                    // Only where there is something to drop: `retain` writes the length even of an
-                    // empty list, and so the line of every body's list would be written back.
-                    if !contacts.is_empty() {
-                        contacts.retain(|c| c.seen && c.state.formed());
-                    }
-                    *force = f;
-                    *torque = t;
-                    *roll = r;
-                    if let Some(h) = kick
-                        && !half_kick::<true>(h, vel, mom, omega, q, &f, &t, r, *mass, inertia)
-                    {
-                        alarm.store(true, Ordering::Relaxed);
-                    }
-                }
+            |_, (chunk, (((((((forces, torques), rolls), contacts), push), vels), moms), omegas))| {
+                gather.chunk(BodyChunk {
+                    base: chunk * BODY_CHUNK,
+                    forces,
+                    torques,
+                    rolls,
+                    contacts,
+                    push,
+                    vels,
+                    moms,
+                    omegas,
+                })
             },
         );
 

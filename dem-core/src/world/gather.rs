@@ -1,0 +1,241 @@
+//! The gather: each body's contact forces summed and its closing half kick, in one pass over the
+//! bodies.
+//!
+//! Per body, sphere by sphere: the sphere's pair sums (its in-block pairs, then its straddling
+//! pairs, each in list order), then walls in wall order. Wall contacts are kept per body, so each
+//! body's gather owns its state, and the order of every sum depends on the sphere count alone.
+
+use super::opening_pass::WRITE_AHEAD;
+use super::pair_pass::{SphereSum, arm_length};
+use super::{PairOut, SphereKin, WallContact, WallPush, half_kick};
+use crate::contact::{ContactInput, ContactState, PairConstants, contact_force, rolling};
+use crate::math::{Quat, Vec3};
+use crate::neighbor::NeighborList;
+use crate::particle::Spheres;
+use crate::prefetch::prefetch;
+use crate::wall::{FarMarks, Placed, Pose, Wall, WallHit};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// What the gather reads.
+pub(super) struct Gather<'a> {
+    /// Gravity, m/s².
+    pub gravity: Vec3,
+    /// The closing half kick's time, s, if the bodies get it.
+    pub kick: Option<f64>,
+    /// Time step, s.
+    pub dt: f64,
+    pub spheres: &'a Spheres,
+    /// Each sphere's state, packed.
+    pub kin: &'a [SphereKin],
+    /// Each sphere's in-block pair sums.
+    pub sums: &'a [SphereSum],
+    /// The straddling pairs' records, and which pairs have one.
+    pub pairs_out: &'a [PairOut],
+    pub touching: &'a [bool],
+    pub neighbors: &'a NeighborList,
+    /// Pair constants, n×n by material.
+    pub constants: &'a [Option<PairConstants>],
+    /// Number of materials.
+    pub nmat: usize,
+    pub walls: &'a [Wall],
+    /// Each wall's pose and placed shape this step.
+    pub poses: &'a [Pose],
+    pub placed: &'a [Placed],
+    /// Spheres too far from a wall to be tested against it this step.
+    pub wall_far: &'a FarMarks,
+    /// Each wall's detection range, m.
+    pub wall_range: &'a [f64],
+    /// First sphere of each body, length bodies + 1.
+    pub body_spheres: &'a [u32],
+    /// Raised when a body's new velocities are not finite.
+    pub alarm: &'a AtomicBool,
+    /// The bodies' positions (m), orientations, masses (kg) and principal moments (kg·m²).
+    pub position: &'a [Vec3],
+    pub orientation: &'a [Quat],
+    pub mass: &'a [f64],
+    pub inertia: &'a [Vec3],
+}
+
+/// One chunk of bodies, from body `base`: what the gather writes.
+pub(super) struct BodyChunk<'a> {
+    pub base: usize,
+    /// Force (N), torque (N·m) and rolling-torque magnitude (N·m) of each body.
+    pub forces: &'a mut [Vec3],
+    pub torques: &'a mut [Vec3],
+    pub rolls: &'a mut [f64],
+    /// Each body's wall contacts, and the chunk's wall forces this step.
+    pub contacts: &'a mut [Vec<WallContact>],
+    pub push: &'a mut Vec<WallPush>,
+    /// Velocity (m/s), angular momentum (kg·m²/s) and angular velocity (rad/s) of each body.
+    pub vels: &'a mut [Vec3],
+    pub moms: &'a mut [Vec3],
+    pub omegas: &'a mut [Vec3],
+}
+
+impl Gather<'_> {
+    /// Gathers and kicks one chunk of bodies.
+    pub fn chunk(&self, c: BodyChunk<'_>) {
+        let BodyChunk { base, forces, torques, rolls, contacts: contacts_, push, vels, moms, omegas } = c;
+        let Gather {
+            gravity: g,
+            kick,
+            dt,
+            spheres,
+            kin,
+            sums,
+            pairs_out,
+            touching,
+            neighbors: nl,
+            constants,
+            nmat,
+            walls,
+            poses,
+            placed,
+            wall_far,
+            wall_range,
+            body_spheres: bs,
+            alarm,
+            position: bpos,
+            orientation: bq,
+            mass: bmass,
+            inertia: binertia,
+        } = *self;
+        let all_far = FarMarks::all_far_mask(walls.len());
+        push.clear();
+        for k in 0..forces.len() {
+            let b = base + k;
+            // Only written here: asked for ahead, as in the opening pass.
+            if k + WRITE_AHEAD < forces.len() {
+                prefetch(&forces[k + WRITE_AHEAD]);
+                prefetch(&torques[k + WRITE_AHEAD]);
+                prefetch(&rolls[k + WRITE_AHEAD]);
+            }
+            let (force, torque, roll) = (&mut forces[k], &mut torques[k], &mut rolls[k]);
+            let contacts = &mut contacts_[k];
+            let (vel, mom, omega) = (&mut vels[k], &mut moms[k], &mut omegas[k]);
+            let (pos, q, mass, inertia) = (&bpos[b], &bq[b], &bmass[b], &binertia[b]);
+            let (mut f, mut t, mut r) = (g * *mass, Vec3::zeros(), 0.0);
+            for c in contacts.iter_mut() {
+                c.seen = false;
+            }
+            for s in bs[b] as usize..bs[b + 1] as usize {
+                // This sphere's in-block sums, then its straddling pairs in list order. It
+                // is their second sphere: its force is −F, its normal −n, and its torque
+                // about its centre (n·l) × (−F) = −l·(n × F).
+                let sum = &sums[s];
+                let (mut fs, mut ts, mut rs) = (sum.force, sum.torque, sum.roll);
+                // A plain sphere's arm is zero: its packed record's second line is not read.
+                let plain = spheres.offset[s] == Vec3::zeros();
+                let offset = if plain { Vec3::zeros() } else { kin[s].offset };
+                let rad = spheres.radius[s];
+                for &k in &nl.cross[nl.cross_start[s] as usize..nl.cross_start[s + 1] as usize] {
+                    if !touching[k as usize] {
+                        continue;
+                    }
+                    let o = &pairs_out[k as usize];
+                    let lever = rad - 0.5 * o.overlap;
+                    fs -= o.force;
+                    ts -= o.normal.cross(&o.force) * lever;
+                    rs += o.roll * arm_length(&offset, &o.normal, lever);
+                }
+                f += fs;
+                t += if plain { ts } else { offset.cross(&fs) + ts };
+                r += rs;
+                // Far from every wall, the sphere's position and material are not read:
+                // most spheres of a pile touch no wall, and the gather then reads fewer
+                // streams of memory.
+                let far = wall_far.far(s);
+                if all_far.is_some_and(|m| far & m == m) {
+                    continue;
+                }
+                // Read in place: copied to a local, the position went to the stack in one
+                // split of its three numbers and came back in another, which the store
+                // buffer cannot forward (measured at 80,000 spheres on 2 threads: 38 % of
+                // the gather's samples sat on that reload).
+                let x = &spheres.position[s];
+                let mat = spheres.material[s] as usize;
+                for (w, wall) in walls.iter().enumerate() {
+                    if FarMarks::skips(far, w) {
+                        continue; // cannot reach it before the marks are next made
+                    }
+                    let Some(c) = &constants[mat * nmat + wall.material as usize] else { continue };
+                    let mut mesh_hits = Vec::new();
+                    let single;
+                    let hits: &[WallHit] = if let Placed::Mesh(..) = placed[w] {
+                        placed[w].hits(x, rad, wall_range[w], &mut mesh_hits);
+                        &mesh_hits
+                    } else {
+                        single = placed[w].hit(x, rad, wall_range[w]);
+                        if single.is_none() && contacts.is_empty() {
+                            continue; // nothing to keep and nothing touching
+                        }
+                        single.as_slice()
+                    };
+                    for hit in hits {
+                        let found = contacts
+                            .iter()
+                            .position(|k| k.sphere == s as u32 && k.wall == w as u16 && k.key == hit.key);
+                        let idx = match found {
+                            Some(i) => i,
+                            // A sphere rolling from one triangle of a mesh onto the next keeps
+                            // its contact: an unclaimed contact of this sphere with this wall
+                            // from the last step is handed over, tangential history and all, so
+                            // a triangulated plane behaves as the analytic one.
+                            None if let Some(i) = contacts.iter().position(|k| {
+                                k.sphere == s as u32 && k.wall == w as u16 && !k.seen && k.state.formed()
+                            }) =>
+                            {
+                                contacts[i].key = hit.key;
+                                i
+                            }
+                            None => {
+                                if hit.overlap < 0.0 {
+                                    continue; // not touching and no contact to keep
+                                }
+                                contacts.push(WallContact {
+                                    sphere: s as u32,
+                                    wall: w as u16,
+                                    key: hit.key,
+                                    state: ContactState::default(),
+                                    seen: false,
+                                });
+                                contacts.len() - 1
+                            }
+                        };
+                        let arm = hit.point - pos;
+                        let v = *vel + omega.cross(&arm) - poses[w].velocity_at(&hit.point);
+                        let inp = ContactInput {
+                            overlap: hit.overlap,
+                            normal: hit.normal,
+                            relative_velocity: v,
+                            r_star: rad,
+                            m_star: *mass,
+                            dt,
+                        };
+                        let entry = &mut contacts[idx];
+                        entry.seen = true;
+                        if let Some(cf) = contact_force(c, &inp, &mut entry.state) {
+                            f += cf.force;
+                            t += arm.cross(&cf.force);
+                            r += rolling::torque_magnitude(c.rolling_friction, cf.elastic_normal_force, arm.norm());
+                            push.push(WallPush { wall: w as u16, force: cf.force, point: hit.point });
+                        }
+                    }
+                }
+            }
+            // Only where there is something to drop: `retain` writes the length even of an
+            // empty list, and so the line of every body's list would be written back.
+            if !contacts.is_empty() {
+                contacts.retain(|c| c.seen && c.state.formed());
+            }
+            *force = f;
+            *torque = t;
+            *roll = r;
+            if let Some(h) = kick
+                && !half_kick::<true>(h, vel, mom, omega, q, &f, &t, r, *mass, inertia)
+            {
+                alarm.store(true, Ordering::Relaxed);
+            }
+        }
+    }
+}
