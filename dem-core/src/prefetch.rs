@@ -12,8 +12,8 @@ pub fn prefetch<T>(r: &T) {
     {
         use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
         // SAFETY: a prefetch only hints the cache; `r` is a valid reference in any case. One of the
-        // workspace's two unsafe blocks (with the vectorised contact batch); it denies unsafe
-        // code elsewhere.
+        // workspace's three unsafe blocks (with the vectorised contact batch and the passes'
+        // x86-64-v3 twins); it denies unsafe code elsewhere.
         #[allow(unsafe_code)]
         unsafe {
             _mm_prefetch::<_MM_HINT_T0>((r as *const T).cast::<i8>())

@@ -7,6 +7,7 @@
 //! threads give bit-identical states.
 
 mod gather;
+mod isa;
 mod opening_pass;
 mod pair_batch;
 mod pair_pass;

@@ -5,6 +5,7 @@
 //! pairs, each in list order), then walls in wall order. Wall contacts are kept per body, so each
 //! body's gather owns its state, and the order of every sum depends on the sphere count alone.
 
+use super::isa::v3_twin;
 use super::opening_pass::WRITE_AHEAD;
 use super::pair_pass::{SphereSum, arm_length};
 use super::{PairOut, SphereKin, WallContact, WallPush, half_kick};
@@ -73,8 +74,17 @@ pub(super) struct BodyChunk<'a> {
 }
 
 impl Gather<'_> {
-    /// Gathers and kicks one chunk of bodies.
-    pub fn chunk(&self, c: BodyChunk<'_>) {
+    v3_twin!(
+        /// Gathers and kicks one chunk of bodies.
+        pub chunk,
+        chunk_v3,
+        chunk_any,
+        (c: BodyChunk<'_>)
+    );
+
+    /// [`Gather::chunk`], for either build.
+    #[inline(always)]
+    fn chunk_any(&self, c: BodyChunk<'_>) {
         let BodyChunk { base, forces, torques, rolls, contacts: contacts_, push, vels, moms, omegas } = c;
         let Gather {
             gravity: g,

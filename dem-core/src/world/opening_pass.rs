@@ -7,6 +7,7 @@
 //! spheres' kicks slower (4 % of a bench step); behind a call, it made the clumps' slower (the
 //! quick repose trial took 7 % more time). Both loops do the same operations in the same order.
 
+use super::isa::v3_twin;
 use super::{SphereKin, half_kick, inverse_norm};
 use crate::math::{Quat, Vec3};
 use crate::neighbor::NeighborList;
@@ -58,9 +59,18 @@ pub(super) struct Chunk<'a> {
 }
 
 impl OpeningPass<'_> {
-    /// Kicks, drifts and places one chunk; true when some sphere has moved more than half the
-    /// skin since the last list build.
-    pub fn chunk(&self, c: Chunk) -> bool {
+    v3_twin!(
+        /// Kicks, drifts and places one chunk; true when some sphere has moved more than half
+        /// the skin since the last list build.
+        pub chunk,
+        chunk_v3,
+        spheres_or_clumps,
+        (c: Chunk<'_>) -> bool
+    );
+
+    /// [`OpeningPass::chunk`], for either build.
+    #[inline(always)]
+    fn spheres_or_clumps(&self, c: Chunk) -> bool {
         let n = c.velocity.len();
         if self.inertia[c.base..c.base + n].iter().all(Bodies::isotropic) {
             self.run::<false>(c)
@@ -69,9 +79,18 @@ impl OpeningPass<'_> {
         }
     }
 
-    /// [`OpeningPass::run`] with the clump kick inlined, in a function of its own.
-    #[inline(never)]
-    fn with_clumps(&self, c: Chunk) -> bool {
+    v3_twin!(
+        /// [`OpeningPass::run`] with the clump kick inlined, in a function of its own.
+        #[inline(never)]
+        with_clumps,
+        with_clumps_v3,
+        run_clumps,
+        (c: Chunk<'_>) -> bool
+    );
+
+    /// [`OpeningPass::run`] with the clump kick inlined, for either build.
+    #[inline(always)]
+    fn run_clumps(&self, c: Chunk) -> bool {
         self.run::<true>(c)
     }
 

@@ -288,8 +288,8 @@ impl PairBatch {
         #[cfg(target_arch = "x86_64")]
         if width.runs_here() && width != Width::Base {
             // SAFETY: the CPU has the width's extensions, just checked; the functions are safe
-            // Rust compiled for them. One of the workspace's two unsafe blocks (with the
-            // prefetch).
+            // Rust compiled for them. One of the workspace's three unsafe blocks (with the
+            // prefetch and the passes' x86-64-v3 twins).
             #[allow(unsafe_code)]
             unsafe {
                 match width {

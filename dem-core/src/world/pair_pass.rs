@@ -16,6 +16,7 @@
 //! same bits. Measured on the peer benchmark (20,000 spheres, 1 and 2 threads), that ran at
 //! 1.18–1.39 times the rate of the pass that evaluated one pair at a time.
 
+use super::isa::v3_twin;
 use super::pair_batch::PairBatch;
 use super::tasks::for_each_task;
 use super::{PairOut, SphereKin};
@@ -110,9 +111,18 @@ impl PairPass<'_> {
         for_each_task(tasks, PairBatch::boxed, |batch, task| self.block(batch, task));
     }
 
-    /// One block's pairs, from sphere `base`, into its sums (and records), with a batch that it
-    /// leaves empty.
-    fn block(&self, batch: &mut PairBatch, task: Task<'_>) {
+    v3_twin!(
+        /// One block's pairs, from sphere `base`, into its sums (and records), with a batch that
+        /// it leaves empty.
+        block,
+        block_v3,
+        block_any,
+        (batch: &mut PairBatch, task: Task<'_>)
+    );
+
+    /// [`PairPass::block`], for either build.
+    #[inline(always)]
+    fn block_any(&self, batch: &mut PairBatch, task: Task<'_>) {
         let (base, pairs, states, outs, touches, sums) = task;
         sums.fill(SphereSum::default());
         // The constants of the batch's pairs.
