@@ -59,20 +59,23 @@ struct WallContact {
     seen: bool,
 }
 
-/// What a pair contributes this step: one cache line, written by the pair pass for a pair that
-/// straddles two blocks and read by the gather of its second sphere, which derives its torque and
-/// rolling-friction arm from it (and, for outputs, for every touching pair).
+/// What a pair contributes to its second sphere this step: one cache line, written by the pair
+/// pass for a pair that straddles two blocks and read by the gather of that sphere (and, for
+/// outputs, for every touching pair). The torque and rolling torque come from the contact batch,
+/// which has them anyway: the gather only adds them up (see [`gather`]).
 #[derive(Debug, Clone, Copy, Default)]
 #[repr(align(64))]
 struct PairOut {
     /// Force on the first sphere, N (the second gets its negative).
     force: Vec3,
-    /// Unit normal from the second sphere to the first.
-    normal: Vec3,
+    /// Subtracted from the second sphere's torque sum, N·m: l·(n × F), with l its centre's
+    /// distance to the contact point.
+    torque: Vec3,
+    /// Added to the second sphere's rolling-torque sum, N·m: μr·|F_n,elastic| times the distance
+    /// from its body's centre of mass to the contact point.
+    roll: f64,
     /// Overlap, m.
     overlap: f64,
-    /// μr·|F_n,elastic|, N: the rolling-friction torque per metre of lever arm.
-    roll: f64,
 }
 
 /// What the pair pass needs of one sphere this step, packed in two cache lines: a pair then

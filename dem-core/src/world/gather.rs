@@ -4,10 +4,18 @@
 //! Per body, sphere by sphere: the sphere's pair sums (its in-block pairs, then its straddling
 //! pairs, each in list order), then walls in wall order. Wall contacts are kept per body, so each
 //! body's gather owns its state, and the order of every sum depends on the sphere count alone.
+//!
+//! A straddling pair's record ([`PairOut`]) holds the torque and rolling torque its second sphere
+//! gets, which the contact batch computes for both ends anyway, so the gather only adds them up.
+//! It used to derive them from the record's normal and overlap: a cross product per pair, and a
+//! square root for a clump's arm. Measured on the peer benchmark at 5,000 spheres on one thread,
+//! four runs in alternation: 1.1–7.6 % faster in all, with the gather's time 6 % less against
+//! the opening pass's. The same bits: the batch's test checks both ends' torques against the
+//! one-pair code.
 
 use super::isa::v3_twin;
 use super::opening_pass::WRITE_AHEAD;
-use super::pair_pass::{SphereSum, arm_length};
+use super::pair_pass::SphereSum;
 use super::{PairOut, SphereKin, WallContact, WallPush, half_kick};
 use crate::contact::{ContactInput, ContactState, PairConstants, contact_force, rolling};
 use crate::math::{Quat, Vec3};
@@ -130,28 +138,25 @@ impl Gather<'_> {
             }
             for s in bs[b] as usize..bs[b + 1] as usize {
                 // This sphere's in-block sums, then its straddling pairs in list order. It
-                // is their second sphere: its force is −F, its normal −n, and its torque
-                // about its centre (n·l) × (−F) = −l·(n × F).
+                // is their second sphere: its force is −F, and the records hold its torques.
                 let sum = &sums[s];
                 let (mut fs, mut ts, mut rs) = (sum.force, sum.torque, sum.roll);
                 // A plain sphere's arm is zero: its packed record's second line is not read.
                 let plain = spheres.offset[s] == Vec3::zeros();
                 let offset = if plain { Vec3::zeros() } else { kin[s].offset };
-                let rad = spheres.radius[s];
                 for &k in &nl.cross[nl.cross_start[s] as usize..nl.cross_start[s + 1] as usize] {
                     if !touching[k as usize] {
                         continue;
                     }
                     let o = &pairs_out[k as usize];
-                    let lever = rad - 0.5 * o.overlap;
                     fs -= o.force;
-                    ts -= o.normal.cross(&o.force) * lever;
-                    rs += o.roll * arm_length(&offset, &o.normal, lever);
+                    ts -= o.torque;
+                    rs += o.roll;
                 }
                 f += fs;
                 t += if plain { ts } else { offset.cross(&fs) + ts };
                 r += rs;
-                // Far from every wall, the sphere's position and material are not read:
+                // Far from every wall, the sphere's position, radius and material are not read:
                 // most spheres of a pile touch no wall, and the gather then reads fewer
                 // streams of memory.
                 let far = wall_far.far(s);
@@ -163,7 +168,7 @@ impl Gather<'_> {
                 // buffer cannot forward (measured at 80,000 spheres on 2 threads: 38 % of
                 // the gather's samples sat on that reload).
                 let x = &spheres.position[s];
-                let mat = spheres.material[s] as usize;
+                let (rad, mat) = (spheres.radius[s], spheres.material[s] as usize);
                 for (w, wall) in walls.iter().enumerate() {
                     if FarMarks::skips(far, w) {
                         continue; // cannot reach it before the marks are next made

@@ -53,8 +53,6 @@ struct Moments {
     /// μr·|Fₙ,elastic| times each end's arm length, N·m.
     roll_i: f64,
     roll_j: f64,
-    /// μr·|Fₙ,elastic|, N.
-    roll: f64,
 }
 
 /// A batch of pairs: their spheres' records as pushed, then the results.
@@ -88,8 +86,6 @@ pub(super) struct PairBatch {
     tj: [[f64; BATCH]; 3],
     roll_i: [f64; BATCH],
     roll_j: [f64; BATCH],
-    roll: [f64; BATCH],
-    n: [[f64; BATCH]; 3],
     overlap: [f64; BATCH],
     root: [f64; BATCH],
 }
@@ -138,10 +134,6 @@ pub(super) struct PairResult {
     /// Added to each end's rolling-torque sum, N·m.
     pub roll_i: f64,
     pub roll_j: f64,
-    /// μr·|Fₙ,elastic|, N.
-    pub roll: f64,
-    /// Unit normal from the second sphere to the first.
-    pub normal: Vec3,
     /// Overlap, m.
     pub overlap: f64,
 }
@@ -180,8 +172,6 @@ impl PairBatch {
             tj: z3,
             roll_i: z,
             roll_j: z,
-            roll: z,
-            n: z3,
             overlap: z,
             root: z,
         })
@@ -324,8 +314,6 @@ impl PairBatch {
             tj: at(&self.tj),
             roll_i: self.roll_i[k],
             roll_j: self.roll_j[k],
-            roll: self.roll[k],
-            normal: at(&self.n),
             overlap: self.overlap[k],
         })
     }
@@ -360,9 +348,8 @@ impl PairBatch {
             self.force[c][k] = force[c];
             self.ti[c][k] = m.ti[c];
             self.tj[c][k] = m.tj[c];
-            self.n[c][k] = g.n[c];
         }
-        (self.roll_i[k], self.roll_j[k], self.roll[k], self.overlap[k]) = (m.roll_i, m.roll_j, m.roll, g.overlap);
+        (self.roll_i[k], self.roll_j[k], self.overlap[k]) = (m.roll_i, m.roll_j, g.overlap);
     }
 }
 
@@ -386,7 +373,7 @@ fn moments<const CLUMPED: bool>(
     } else {
         (g.li, g.lj)
     };
-    Moments { ti: each(|c| nf[c] * g.li), tj: each(|c| nf[c] * g.lj), roll_i: roll * arm_i, roll_j: roll * arm_j, roll }
+    Moments { ti: each(|c| nf[c] * g.li), tj: each(|c| nf[c] * g.lj), roll_i: roll * arm_i, roll_j: roll * arm_j }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -443,7 +430,13 @@ mod tests {
     use super::*;
     use crate::factory::SplitMix64;
     use crate::material::{PairParams, paper_soil};
-    use crate::world::pair_pass::arm_length;
+
+    /// The distance from a body's centre of mass to a contact point: `lever` along the unit
+    /// `toward` from a sphere whose centre is `offset` from the centre of mass (exactly `lever`
+    /// for a plain sphere, without a square root), as the one-pair pass took it.
+    fn arm_length(offset: &Vec3, toward: &Vec3, lever: f64) -> f64 {
+        if *offset == Vec3::zeros() { lever } else { (offset + toward * lever).norm() }
+    }
 
     /// A vector with components uniform in ±`scale`.
     fn vector(rng: &mut SplitMix64, scale: f64) -> Vec3 {
@@ -499,8 +492,6 @@ mod tests {
             tj: nf * lj,
             roll_i: roll * arm_length(&ki.offset, &-n, li),
             roll_j: roll * arm_length(&kj.offset, &n, lj),
-            roll,
-            normal: n,
             overlap,
         })
     }
@@ -514,8 +505,6 @@ mod tests {
                     && a.tj == b.tj
                     && a.roll_i.to_bits() == b.roll_i.to_bits()
                     && a.roll_j.to_bits() == b.roll_j.to_bits()
-                    && a.roll.to_bits() == b.roll.to_bits()
-                    && a.normal == b.normal
                     && a.overlap.to_bits() == b.overlap.to_bits()
             }
             _ => false,

@@ -48,14 +48,6 @@ pub(super) struct SphereSum {
     pub roll: f64,
 }
 
-/// The distance from a body's centre of mass to a contact point: `lever` along the unit `toward`
-/// from a sphere whose centre is `offset` from the centre of mass (exactly `lever` for a plain
-/// sphere, without a square root).
-#[inline]
-pub(super) fn arm_length(offset: &Vec3, toward: &Vec3, lever: f64) -> f64 {
-    if *offset == Vec3::zeros() { lever } else { (offset + toward * lever).norm() }
-}
-
 /// One block's work: its first sphere, its pairs, and their states, records and touch flags,
 /// and its spheres' sums.
 type Task<'a> = (usize, &'a [[u32; 2]], &'a mut [ContactState], &'a mut [PairOut], &'a mut [bool], &'a mut [SphereSum]);
@@ -208,7 +200,7 @@ impl PairPass<'_> {
             }
             if !inside || self.record_all {
                 touches[k] = true;
-                outs[k] = PairOut { force: r.force, normal: r.normal, overlap: r.overlap, roll: r.roll };
+                outs[k] = PairOut { force: r.force, torque: r.tj, roll: r.roll_j, overlap: r.overlap };
             }
         }
         batch.clear();
