@@ -39,6 +39,10 @@ pub struct NeighborList {
     pub pairs: Vec<[u32; 2]>,
     /// Contact state per pair, in the same order.
     pub state: Vec<ContactState>,
+    /// Whether each pair's contact has formed, beside `state`: a byte the pair pass's screening
+    /// reads for every listed pair instead of the state's 32 bytes, which it then reads only for
+    /// the pairs that may touch. The pair pass keeps it in step with `state`.
+    pub formed: Vec<bool>,
     /// Spheres per block (see [`block_size`]).
     pub block: usize,
     /// For each block, the start of the pairs whose first sphere is in it, length blocks + 1.
@@ -105,6 +109,7 @@ impl NeighborList {
             pairs = order.iter().map(|&k| pairs[k as usize]).collect();
             state = order.iter().map(|&k| state[k as usize]).collect();
         }
+        self.formed = state.iter().map(ContactState::formed).collect();
         self.pairs = pairs;
         self.state = state;
         self.invalidate();
@@ -174,6 +179,7 @@ impl NeighborList {
                 new_state.extend_from_slice(&st);
             }
         }
+        self.formed = new_state.iter().map(ContactState::formed).collect();
         self.pairs = new_pairs;
         self.state = new_state;
         // Blocks: where each block's pairs begin (pairs are sorted by their first sphere).

@@ -184,9 +184,6 @@ pub struct World {
     /// Spheres too far from a wall to be tested against it this step.
     wall_far: FarMarks,
     pair_out: Vec<PairOut>,
-    /// Whether each listed pair has a record in `pair_out` this step: touching and straddling two
-    /// blocks (or touching at all, while contact forces are recorded).
-    pair_touch: Vec<bool>,
     /// Each sphere's sums of its pair forces this step.
     sphere_sum: Vec<SphereSum>,
     /// Wall-clock time per phase of the steps so far.
@@ -326,7 +323,6 @@ impl Clone for World {
             wall_range: self.wall_range.clone(),
             wall_far: self.wall_far.clone(),
             pair_out: self.pair_out.clone(),
-            pair_touch: self.pair_touch.clone(),
             sphere_sum: self.sphere_sum.clone(),
             times: self.times,
             record_contacts: self.record_contacts,
@@ -366,7 +362,6 @@ impl World {
             wall_range: Vec::new(),
             wall_far: FarMarks::default(),
             pair_out: Vec::new(),
-            pair_touch: Vec::new(),
             sphere_sum: Vec::new(),
             times: PhaseTimes::default(),
             record_contacts: false,
@@ -579,7 +574,6 @@ impl World {
         }
         self.neighbors.renumber(new_sphere);
         self.pair_out.clear();
-        self.pair_touch.clear();
     }
 
     /// Wall-clock time per phase of the steps so far (with the force evaluation that prepares the
@@ -797,7 +791,6 @@ impl World {
         // advance every tangential spring a second time.
         if self.step == 0 {
             self.pair_out.clear();
-            self.pair_touch.clear();
             self.compute_forces(None, None);
         }
         Ok(())
@@ -889,7 +882,7 @@ impl World {
             alarm: &self.alarm,
             record_all: self.record_contacts,
         }
-        .run(&mut self.neighbors, &mut self.pair_out, &mut self.pair_touch, &mut self.sphere_sum);
+        .run(&mut self.neighbors, &mut self.pair_out, &mut self.sphere_sum);
         self.contacts_recorded = self.record_contacts;
         t0 = PhaseTimes::lap(&mut self.times.pairs, t0);
         let bd = &mut self.bodies;
@@ -901,7 +894,6 @@ impl World {
             kin: &self.kin,
             sums: &self.sphere_sum,
             pairs_out: &self.pair_out,
-            touching: &self.pair_touch,
             neighbors: &self.neighbors,
             constants: &self.constants,
             nmat,

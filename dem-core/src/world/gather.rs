@@ -38,9 +38,8 @@ pub(super) struct Gather<'a> {
     pub kin: &'a [SphereKin],
     /// Each sphere's in-block pair sums.
     pub sums: &'a [SphereSum],
-    /// The straddling pairs' records, and which pairs have one.
+    /// The straddling pairs' records (of the pairs whose contact has formed, in the list).
     pub pairs_out: &'a [PairOut],
-    pub touching: &'a [bool],
     pub neighbors: &'a NeighborList,
     /// Pair constants, n×n by material.
     pub constants: &'a [Option<PairConstants>],
@@ -102,7 +101,6 @@ impl Gather<'_> {
             kin,
             sums,
             pairs_out,
-            touching,
             neighbors: nl,
             constants,
             nmat,
@@ -145,7 +143,7 @@ impl Gather<'_> {
                 let plain = spheres.offset[s] == Vec3::zeros();
                 let offset = if plain { Vec3::zeros() } else { kin[s].offset };
                 for &k in &nl.cross[nl.cross_start[s] as usize..nl.cross_start[s + 1] as usize] {
-                    if !touching[k as usize] {
+                    if !nl.formed[k as usize] {
                         continue;
                     }
                     let o = &pairs_out[k as usize];

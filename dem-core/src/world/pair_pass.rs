@@ -48,7 +48,7 @@ pub(super) struct SphereSum {
     pub roll: f64,
 }
 
-/// One block's work: its first sphere, its pairs, and their states, records and touch flags,
+/// One block's work: its first sphere, its pairs, and their states, records and formed flags,
 /// and its spheres' sums.
 type Task<'a> = (usize, &'a [[u32; 2]], &'a mut [ContactState], &'a mut [PairOut], &'a mut [bool], &'a mut [SphereSum]);
 
@@ -72,17 +72,18 @@ pub(super) struct PairPass<'a> {
 }
 
 impl PairPass<'_> {
-    /// Evaluates every listed pair, updating its contact state, into `sums` (one per sphere) and,
-    /// for straddling pairs (all touching pairs with `record_all`), `out` and `touch`.
-    pub fn run(&self, nl: &mut NeighborList, out: &mut Vec<PairOut>, touch: &mut Vec<bool>, sums: &mut Vec<SphereSum>) {
+    /// Evaluates every listed pair, updating its contact state and formed flag, into `sums` (one
+    /// per sphere) and, for straddling pairs (all touching pairs with `record_all`), `out`. A pair
+    /// touches this step, and has its record, when its contact has formed after the pass.
+    pub fn run(&self, nl: &mut NeighborList, out: &mut Vec<PairOut>, sums: &mut Vec<SphereSum>) {
         let n = self.kin.len();
         out.resize(nl.pairs.len(), PairOut::default());
-        touch.resize(nl.pairs.len(), false);
         sums.resize(n, SphereSum::default());
-        let NeighborList { pairs, state, block, block_pairs, .. } = nl;
+        let NeighborList { pairs, state, formed, block, block_pairs, .. } = nl;
+        debug_assert_eq!(formed.len(), state.len());
         let block = *block;
         // Each block's pairs, states, records and sums: disjoint pieces, one task each.
-        let (mut st, mut o, mut t, mut su) = (&mut state[..], &mut out[..], &mut touch[..], &mut sums[..]);
+        let (mut st, mut o, mut t, mut su) = (&mut state[..], &mut out[..], &mut formed[..], &mut sums[..]);
         let mut tasks: Vec<Task<'_>> = Vec::with_capacity(block_pairs.len());
         for b in 0..block_pairs.len().saturating_sub(1) {
             let range = block_pairs[b] as usize..block_pairs[b + 1] as usize;
@@ -115,7 +116,7 @@ impl PairPass<'_> {
     /// [`PairPass::block`], for either build.
     #[inline(always)]
     fn block_any(&self, batch: &mut PairBatch, task: Task<'_>) {
-        let (base, pairs, states, outs, touches, sums) = task;
+        let (base, pairs, states, outs, formed, sums) = task;
         sums.fill(SphereSum::default());
         // The constants of the batch's pairs.
         let mut batch_constants = usize::MAX;
@@ -132,7 +133,6 @@ impl PairPass<'_> {
                     // Its first line (centre, radius): all a pair that is not touching reads.
                     prefetch(&self.kin[ahead[1] as usize]);
                 }
-                touches[k] = false;
                 let p = &pairs[k];
                 let (ki, kj) = (&self.kin[p[0] as usize], &self.kin[p[1] as usize]);
                 let d = ki.position - kj.position;
@@ -140,7 +140,7 @@ impl PairPass<'_> {
                 // Written as the negation of "apart" so that a NaN distance is a candidate.
                 let apart = d.norm_squared() >= (ri + rj) * (ri + rj);
                 candidates[count] = k as u32;
-                count += usize::from(states[k].formed() | !apart);
+                count += usize::from(formed[k] | !apart);
             }
             for &k in &candidates[..count] {
                 let k = k as usize;
@@ -151,19 +151,19 @@ impl PairPass<'_> {
                     continue;
                 }
                 if batch.is_full() || (ci != batch_constants && !batch.is_empty()) {
-                    self.apply(batch, batch_constants, base, pairs, states, outs, touches, sums);
+                    self.apply(batch, batch_constants, base, pairs, states, outs, formed, sums);
                 }
                 batch_constants = ci;
                 batch.push(k, ki, kj, &(ki.position - kj.position), &states[k]);
             }
         }
         if !batch.is_empty() {
-            self.apply(batch, batch_constants, base, pairs, states, outs, touches, sums);
+            self.apply(batch, batch_constants, base, pairs, states, outs, formed, sums);
         }
     }
 
     /// Evaluates the pairs of `batch` (constants `ci`; slots name pairs by their index into
-    /// this block's `pairs`, `states`, `outs` and `touches`) and adds their forces, in slot
+    /// this block's `pairs`, `states`, `outs` and `formed`) and adds their forces, in slot
     /// order, to `sums` (the block's, from sphere `base`), then empties the batch.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
@@ -175,7 +175,7 @@ impl PairPass<'_> {
         pairs: &[[u32; 2]],
         states: &mut [ContactState],
         outs: &mut [PairOut],
-        touches: &mut [bool],
+        formed: &mut [bool],
         sums: &mut [SphereSum],
     ) {
         let c = self.constants[ci].as_ref().expect("batched pairs have constants");
@@ -185,7 +185,9 @@ impl PairPass<'_> {
         let end = base + sums.len();
         for slot in 0..batch.len() {
             let k = batch.pair(slot);
-            let Some(r) = batch.result(slot, c, &mut states[k], self.dt) else { continue };
+            let result = batch.result(slot, c, &mut states[k], self.dt);
+            formed[k] = result.is_some();
+            let Some(r) = result else { continue };
             let (i, j) = (pairs[k][0] as usize, pairs[k][1] as usize);
             let si = &mut sums[i - base];
             si.force += r.force;
@@ -199,7 +201,6 @@ impl PairPass<'_> {
                 sj.roll += r.roll_j;
             }
             if !inside || self.record_all {
-                touches[k] = true;
                 outs[k] = PairOut { force: r.force, torque: r.tj, roll: r.roll_j, overlap: r.overlap };
             }
         }
