@@ -46,9 +46,10 @@ pub fn root_contact_radius_inv(delta: f64, inv_r: f64, c: f64, warm_root: f64) -
 /// The relative error in √a that the contact law's solve stops at: 10⁻⁷, so 2·10⁻⁷ in a and
 /// about 10⁻⁶ in the force, far below what any material parameter is known to, and below the
 /// change of a per step of a moving contact, which the next step's solve starts from. A contact
-/// warm-started from the last step then mostly needs one Newton step instead of two or three
-/// (measured on the peer benchmark, 20,000 spheres on one thread: the pair pass 9 % faster than
-/// at 10⁻¹²). The error is not carried on: each step solves for its own overlap afresh.
+/// warm-started from the last step then needs fewer Newton steps than at 10⁻¹² (measured on the
+/// peer benchmark, 20,000 spheres on one thread: the pair pass 9 % faster); over the 5,000-sphere
+/// run, 42 % of the contacts stop after one step and 98.6 % after two. The error is not carried
+/// on: each step solves for its own overlap afresh.
 pub const STEP_TOLERANCE: f64 = 1e-7;
 
 /// The tolerance of [`contact_radius`], for analysis and tests: the law to rounding.
