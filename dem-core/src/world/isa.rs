@@ -80,7 +80,7 @@ mod tests {
     /// running meanwhile takes it too, which changes none of its bits (this test's point).
     pub(super) static BASELINE: AtomicBool = AtomicBool::new(false);
 
-    /// Cohesive spheres and clumps dropped into a box: every pass's paths (plain and clump
+    /// Cohesive spheres and clumps dropped into a cup: every pass's paths (plain and clump
     /// chunks, in-block and straddling pairs, wall contacts, list builds).
     fn pile() -> World {
         let mut t = MaterialTable::new(vec![paper_soil(), q235_steel()]).unwrap();
@@ -102,16 +102,14 @@ mod tests {
                 w.add_sphere(p, v, r * (0.8 + 0.05 * (k % 5) as f64), 0, 0).unwrap();
             }
         }
-        let l = 4.2 * r * n as f64 + 2.0 * r;
-        for (point, normal) in [
-            (Vec3::zeros(), Vec3::x()),
-            (Vec3::zeros(), Vec3::y()),
-            (Vec3::zeros(), Vec3::z()),
-            (Vec3::repeat(l), -Vec3::x()),
-            (Vec3::repeat(l), -Vec3::y()),
-        ] {
-            let shape = WallShape::Plane { point, normal };
-            w.add_wall(Wall { name: "box".into(), shape, material: 1, motion: Motion::fixed() }).unwrap();
+        // A floor and, around the lattice, an open cylinder (the peer benchmark's walls).
+        let centre = Vec3::new(1.0, 1.0, 0.0) * (3.0 + 2.1 * (n - 1) as f64) * r;
+        let walls = [
+            WallShape::Plane { point: Vec3::zeros(), normal: Vec3::z() },
+            WallShape::Cylinder { base: centre, axis: Vec3::z(), radius: 27.0 * r, height: 40.0 * r },
+        ];
+        for shape in walls {
+            w.add_wall(Wall { name: "cup".into(), shape, material: 1, motion: Motion::fixed() }).unwrap();
         }
         w
     }
@@ -127,6 +125,7 @@ mod tests {
                 w.step().unwrap();
             }
             assert!(w.contact_count() > 300, "{} contacts", w.contact_count());
+            assert!(w.wall_force.iter().all(|f| f.norm() > 0.0), "both walls touched: {:?}", w.wall_force);
             let bits = |v: &[Vec3]| {
                 v.iter().flat_map(|x| x.iter().map(|c| c.to_bits()).collect::<Vec<_>>()).collect::<Vec<_>>()
             };
