@@ -80,21 +80,24 @@ impl PairPass<'_> {
         out.resize(nl.pairs.len(), PairOut::default());
         sums.resize(n, SphereSum::default());
         let NeighborList { pairs, state, formed, block, block_pairs, .. } = nl;
-        debug_assert_eq!(formed.len(), state.len());
+        if formed.len() != state.len() {
+            // A list whose states were set from outside (the builds and renumberings keep both).
+            *formed = state.iter().map(ContactState::formed).collect();
+        }
         let block = *block;
         // Each block's pairs, states, records and sums: disjoint pieces, one task each.
-        let (mut st, mut o, mut t, mut su) = (&mut state[..], &mut out[..], &mut formed[..], &mut sums[..]);
+        let (mut st, mut o, mut fo, mut su) = (&mut state[..], &mut out[..], &mut formed[..], &mut sums[..]);
         let mut tasks: Vec<Task<'_>> = Vec::with_capacity(block_pairs.len());
         for b in 0..block_pairs.len().saturating_sub(1) {
             let range = block_pairs[b] as usize..block_pairs[b + 1] as usize;
             let len = range.len();
             let (st_b, st_r) = std::mem::take(&mut st).split_at_mut(len);
             let (o_b, o_r) = std::mem::take(&mut o).split_at_mut(len);
-            let (t_b, t_r) = std::mem::take(&mut t).split_at_mut(len);
+            let (fo_b, fo_r) = std::mem::take(&mut fo).split_at_mut(len);
             let spheres = block.min(su.len());
             let (su_b, su_r) = std::mem::take(&mut su).split_at_mut(spheres);
-            (st, o, t, su) = (st_r, o_r, t_r, su_r);
-            tasks.push((b * block, &pairs[range], st_b, o_b, t_b, su_b));
+            (st, o, fo, su) = (st_r, o_r, fo_r, su_r);
+            tasks.push((b * block, &pairs[range], st_b, o_b, fo_b, su_b));
         }
         // The blocks in sphere order: each thread's share of them is then the spheres it placed
         // in the opening pass and gathers after, in its own cache, and a thread done early takes
