@@ -135,7 +135,7 @@ impl NeighborList {
         self.builds += 1;
         self.reference.clear();
         self.reference.par_extend(positions.par_iter().copied());
-        let (mut new_pairs, mut new_state) = (Vec::new(), Vec::new());
+        let (mut new_pairs, mut new_state, mut new_formed) = (Vec::new(), Vec::new(), Vec::new());
         if n > 1 {
             let grid = Grid::new(positions, radius, body, self.skin);
             let skin = self.skin;
@@ -143,8 +143,9 @@ impl NeighborList {
             // Spheres in chunks: one allocation per chunk, not per sphere, and each chunk's pairs
             // come out sorted, so the chunks in order give the sorted list. Each chunk also
             // carries the contact state over from the old list's pairs of the same first spheres,
-            // by merging the two sorted runs.
-            let chunks: Vec<(Vec<[u32; 2]>, Vec<ContactState>)> = (0..n.div_ceil(BUILD_CHUNK))
+            // by merging the two sorted runs, and its formed bytes, while the states are in the
+            // core's cache.
+            let chunks: Vec<(Vec<[u32; 2]>, Vec<ContactState>, Vec<bool>)> = (0..n.div_ceil(BUILD_CHUNK))
                 .into_par_iter()
                 .map(|c| {
                     let (lo, hi) = (c * BUILD_CHUNK, ((c + 1) * BUILD_CHUNK).min(n));
@@ -168,18 +169,21 @@ impl NeighborList {
                     let from = old_pairs.partition_point(|p| (p[0] as usize) < lo);
                     let to = old_pairs.partition_point(|p| (p[0] as usize) < hi);
                     let states = carry_state(&old_pairs[from..to], &old_state[from..to], &out);
-                    (out, states)
+                    let formed = states.iter().map(ContactState::formed).collect();
+                    (out, states, formed)
                 })
                 .collect();
             let total = chunks.iter().map(|c| c.0.len()).sum();
             new_pairs.reserve(total);
             new_state.reserve(total);
-            for (p, st) in chunks {
+            new_formed.reserve(total);
+            for (p, st, f) in chunks {
                 new_pairs.extend_from_slice(&p);
                 new_state.extend_from_slice(&st);
+                new_formed.extend_from_slice(&f);
             }
         }
-        self.formed = new_state.iter().map(ContactState::formed).collect();
+        self.formed = new_formed;
         self.pairs = new_pairs;
         self.state = new_state;
         // Blocks: where each block's pairs begin (pairs are sorted by their first sphere).
