@@ -145,7 +145,7 @@ impl NeighborList {
             // carries the contact state over from the old list's pairs of the same first spheres,
             // by merging the two sorted runs, and its formed bytes, while the states are in the
             // core's cache.
-            let chunks: Vec<(Vec<[u32; 2]>, Vec<ContactState>, Vec<bool>)> = (0..n.div_ceil(BUILD_CHUNK))
+            let chunks: Vec<ChunkList> = (0..n.div_ceil(BUILD_CHUNK))
                 .into_par_iter()
                 .map(|c| {
                     let (lo, hi) = (c * BUILD_CHUNK, ((c + 1) * BUILD_CHUNK).min(n));
@@ -213,6 +213,9 @@ impl NeighborList {
         self.cross = cross;
     }
 }
+
+/// A build chunk's pairs, sorted, with their contact states and formed bytes.
+type ChunkList = (Vec<[u32; 2]>, Vec<ContactState>, Vec<bool>);
 
 /// The sphere whose neighbours a build is looking for.
 #[derive(Clone, Copy)]
