@@ -166,6 +166,12 @@ pub struct World {
     pub spheres: Spheres,
     /// First sphere of each body, length bodies + 1.
     body_spheres: Vec<u32>,
+    /// Whether each chunk of [`BODY_CHUNK`] bodies is all plain spheres (one sphere each, at the
+    /// centre of mass), made whenever bodies are added, removed or reordered: the passes then
+    /// read neither the spheres' offsets nor the bodies' sphere ranges.
+    plain_chunks: Vec<bool>,
+    /// Turn plain spheres' orientations ([`World::track_sphere_orientations`]).
+    turn_spheres: bool,
     /// Walls.
     pub walls: Vec<Wall>,
     /// Wall contacts of each body's spheres.
@@ -314,6 +320,8 @@ impl Clone for World {
             bodies: self.bodies.clone(),
             spheres: self.spheres.clone(),
             body_spheres: self.body_spheres.clone(),
+            plain_chunks: self.plain_chunks.clone(),
+            turn_spheres: self.turn_spheres,
             walls: self.walls.clone(),
             wall_contacts: self.wall_contacts.clone(),
             wall_push: self.wall_push.clone(),
@@ -353,6 +361,8 @@ impl World {
             bodies: Bodies::default(),
             spheres: Spheres::default(),
             body_spheres: vec![0],
+            plain_chunks: Vec::new(),
+            turn_spheres: false,
             walls: Vec::new(),
             wall_contacts: Vec::new(),
             wall_push: Vec::new(),
@@ -563,10 +573,24 @@ impl World {
         Ok(new_body)
     }
 
+    /// Makes [`World::plain_chunks`] for the bodies as they are now.
+    fn mark_plain_chunks(&mut self) {
+        let (bs, offset) = (&self.body_spheres, &self.spheres.offset);
+        let n = bs.len() - 1;
+        self.plain_chunks = (0..n.div_ceil(BODY_CHUNK))
+            .map(|c| {
+                let (lo, hi) = (c * BODY_CHUNK, ((c + 1) * BODY_CHUNK).min(n));
+                let spheres = bs[lo] as usize..bs[hi] as usize;
+                spheres.len() == hi - lo && offset[spheres].iter().all(|o| *o == Vec3::zeros())
+            })
+            .collect();
+    }
+
     /// Moves every contact of a sphere, with a wall or in the list, to its new index after the
     /// spheres were compacted or reordered (`new_sphere`: old index → new, `None` if removed; a
     /// body's wall contacts must already sit with their body's new index).
     fn renumber_sphere_contacts(&mut self, new_sphere: &[Option<u32>]) {
+        self.mark_plain_chunks();
         for contacts in &mut self.wall_contacts {
             for c in contacts.iter_mut() {
                 c.sphere = new_sphere[c.sphere as usize].expect("a kept body's sphere is kept");
@@ -701,6 +725,16 @@ impl World {
             + self.wall_contacts.iter().map(|w| w.iter().filter(|c| c.state.formed()).count()).sum::<usize>()
     }
 
+    /// Turns, from the next step on, the orientation of every plain sphere (a body of one sphere
+    /// at its centre of mass, with equal principal moments) by its spin, as that of every other
+    /// body. Off by default: nothing of such a sphere depends on its orientation (its spin is its
+    /// angular velocity, and the outputs do not carry it), so it stays as it was created, as in
+    /// LIGGGHTS' `nve/sphere`. Turning it took a fifth of the opening pass's time (80,000
+    /// free-falling spheres on one thread). Nothing else of a run changes, to the bit.
+    pub fn track_sphere_orientations(&mut self, on: bool) {
+        self.turn_spheres = on;
+    }
+
     /// Keeps, from the next step on, the force of every touching sphere pair for
     /// [`World::sphere_contacts`]. Off by default: a step then writes the force records only of
     /// the pairs that straddle two blocks of spheres, and is faster for it (see `pair_pass`).
@@ -785,6 +819,7 @@ impl World {
                     .fold(0.0, f64::max)
             })
             .collect();
+        self.mark_plain_chunks();
         self.prepared = true;
         // The first step's half kick needs forces. A running world already has them from its last
         // step (a body added since carries its weight), and evaluating the contacts again would
@@ -886,6 +921,7 @@ impl World {
         self.contacts_recorded = self.record_contacts;
         t0 = PhaseTimes::lap(&mut self.times.pairs, t0);
         let bd = &mut self.bodies;
+        let plain_chunks = &self.plain_chunks;
         let gather = Gather {
             gravity: self.gravity,
             kick,
@@ -930,6 +966,7 @@ impl World {
             |_, (chunk, (((((((forces, torques), rolls), contacts), push), vels), moms), omegas))| {
                 gather.chunk(BodyChunk {
                     base: chunk * BODY_CHUNK,
+                    plain: plain_chunks.get(chunk).copied().unwrap_or(false),
                     forces,
                     torques,
                     rolls,
@@ -966,6 +1003,7 @@ impl World {
         let alarm = &self.alarm;
         let nl = &self.neighbors;
         let bs = &self.body_spheres;
+        let plain_chunks = &self.plain_chunks;
         let sp = &mut self.spheres;
         let (sbody, offset, radius, material) = (&sp.body, &sp.offset, &sp.radius, &sp.material);
         debug_assert!(sbody.len() == sp.position.len());
@@ -996,6 +1034,7 @@ impl World {
             radius,
             material,
             neighbors: nl,
+            turn_spheres: self.turn_spheres,
             alarm,
         };
         let chunks: Vec<_> = b
@@ -1015,6 +1054,7 @@ impl World {
             |_, (c, (((((velocity, momentum), omega), orientation), position), (lo, sphere_position, kin)))| {
                 let far = pass.chunk(Chunk {
                     base: c * BODY_CHUNK,
+                    plain: plain_chunks.get(c).copied().unwrap_or(false),
                     velocity,
                     momentum,
                     omega,

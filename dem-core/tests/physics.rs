@@ -827,3 +827,32 @@ fn a_clump_spinning_freely_about_a_principal_axis_turns_at_its_spin_and_stays_un
     let x = w.spheres.position[r.start];
     assert!((x.norm() - 0.6 * R).abs() < 1e-15, "{x:?}");
 }
+
+#[test]
+fn a_plain_spheres_orientation_turns_only_when_tracked_and_nothing_else_of_the_run_changes() {
+    // A colliding gas in a box, with one more sphere far outside it spinning freely, run twice:
+    // turning the spheres' orientations and not.
+    use dem_core::math::Quat;
+    let spin = 300.0; // rad/s
+    let run = |track: bool| {
+        let mut w = gas(3, 0.5, 0.6, true);
+        let lone = w.add_sphere(Vec3::repeat(1.0), Vec3::zeros(), R, 0, 0).unwrap();
+        w.set_angular_velocity(lone, Vec3::new(0.0, 0.0, spin));
+        w.track_sphere_orientations(track);
+        w.run_until(3e-3, |_| false);
+        (w, lone)
+    };
+    let ((on, lone), (off, _)) = (run(true), run(false));
+    assert!(same_bits(&on.bodies.position, &off.bodies.position));
+    assert!(same_bits(&on.bodies.velocity, &off.bodies.velocity));
+    assert!(same_bits(&on.bodies.angular_momentum, &off.bodies.angular_momentum));
+    assert!(off.bodies.orientation.iter().all(|q| *q == Quat::identity()), "untracked orientations turned");
+    // Tracked, the lone sphere turns at its spin (as a clump does), and the colliding ones turn:
+    // their collisions made them spin.
+    let x = on.bodies.orientation[lone].transform_vector(&Vec3::x());
+    let angle = spin * on.time;
+    let want = Vec3::new(angle.cos(), angle.sin(), 0.0);
+    assert!((x - want).norm() < 1e-6, "the sphere's x axis is at {x:?}, want {want:?} ({angle} rad)");
+    let turned = on.bodies.orientation.iter().filter(|q| q.angle() > 1e-6).count();
+    assert!(turned > 20, "only {turned} of {} tracked spheres turned", on.bodies.len());
+}

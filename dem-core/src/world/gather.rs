@@ -67,6 +67,8 @@ pub(super) struct Gather<'a> {
 /// One chunk of bodies, from body `base`: what the gather writes.
 pub(super) struct BodyChunk<'a> {
     pub base: usize,
+    /// Every body of the chunk is one sphere at its centre of mass.
+    pub plain: bool,
     /// Force (N), torque (N·m) and rolling-torque magnitude (N·m) of each body.
     pub forces: &'a mut [Vec3],
     pub torques: &'a mut [Vec3],
@@ -92,7 +94,18 @@ impl Gather<'_> {
     /// [`Gather::chunk`], for either build.
     #[inline(always)]
     fn chunk_any(&self, c: BodyChunk<'_>) {
-        let BodyChunk { base, forces, torques, rolls, contacts: contacts_, push, vels, moms, omegas } = c;
+        let BodyChunk {
+            base,
+            plain: plain_chunk,
+            forces,
+            torques,
+            rolls,
+            contacts: contacts_,
+            push,
+            vels,
+            moms,
+            omegas,
+        } = c;
         let Gather {
             gravity: g,
             kick,
@@ -118,8 +131,11 @@ impl Gather<'_> {
         } = *self;
         let all_far = FarMarks::all_far_mask(walls.len());
         push.clear();
+        let lo = bs[base] as usize;
         for k in 0..forces.len() {
             let b = base + k;
+            // A plain chunk's body k has sphere lo + k.
+            let range = if plain_chunk { lo + k..lo + k + 1 } else { bs[b] as usize..bs[b + 1] as usize };
             // Only written here: asked for ahead, as in the opening pass.
             if k + WRITE_AHEAD < forces.len() {
                 prefetch(&forces[k + WRITE_AHEAD]);
@@ -134,13 +150,13 @@ impl Gather<'_> {
             for c in contacts.iter_mut() {
                 c.seen = false;
             }
-            for s in bs[b] as usize..bs[b + 1] as usize {
+            for s in range {
                 // This sphere's in-block sums, then its straddling pairs in list order. It
                 // is their second sphere: its force is −F, and the records hold its torques.
                 let sum = &sums[s];
                 let (mut fs, mut ts, mut rs) = (sum.force, sum.torque, sum.roll);
                 // A plain sphere's arm is zero: its packed record's second line is not read.
-                let plain = spheres.offset[s] == Vec3::zeros();
+                let plain = plain_chunk || spheres.offset[s] == Vec3::zeros();
                 let offset = if plain { Vec3::zeros() } else { kin[s].offset };
                 for &k in &nl.cross[nl.cross_start[s] as usize..nl.cross_start[s + 1] as usize] {
                     if !nl.formed[k as usize] {

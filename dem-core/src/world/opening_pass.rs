@@ -2,8 +2,10 @@
 //! drift of positions and orientations, and the placing of each body's spheres at its new pose
 //! (with the pair pass's packed records), chunk by chunk.
 //!
-//! A chunk of plain spheres runs a loop whose clump kick stays behind a call, and a chunk with
-//! clumps one with that kick inlined. Inlined in the one loop for both, the clump code made the
+//! A chunk of plain spheres (one sphere each, at the centre of mass, with isotropic inertia) runs a
+//! loop that reads no offsets and no sphere ranges, and turns no orientations unless asked
+//! ([`super::World::track_sphere_orientations`]); a chunk of other isotropic bodies one whose
+//! clump kick stays behind a call, and a chunk with clumps one with that kick inlined. Inlined in the one loop for both, the clump code made the
 //! spheres' kicks slower (4 % of a bench step); behind a call, it made the clumps' slower (the
 //! quick repose trial took 7 % more time). Both loops do the same operations in the same order.
 
@@ -41,6 +43,8 @@ pub(super) struct OpeningPass<'a> {
     pub material: &'a [u16],
     /// Says whether a sphere has moved too far since the last list build.
     pub neighbors: &'a NeighborList,
+    /// Whether plain spheres' orientations are turned.
+    pub turn_spheres: bool,
     /// Raised when a new velocity is not finite.
     pub alarm: &'a AtomicBool,
 }
@@ -48,6 +52,8 @@ pub(super) struct OpeningPass<'a> {
 /// One chunk of bodies, from body `base`, and their spheres, from sphere `lo`.
 pub(super) struct Chunk<'a> {
     pub base: usize,
+    /// Every body of the chunk is one sphere at its centre of mass.
+    pub plain: bool,
     pub velocity: &'a mut [Vec3],
     pub momentum: &'a mut [Vec3],
     pub omega: &'a mut [Vec3],
@@ -73,7 +79,7 @@ impl OpeningPass<'_> {
     fn spheres_or_clumps(&self, c: Chunk) -> bool {
         let n = c.velocity.len();
         if self.inertia[c.base..c.base + n].iter().all(Bodies::isotropic) {
-            self.run::<false>(c)
+            if c.plain { self.run::<false, true>(c) } else { self.run::<false, false>(c) }
         } else {
             self.with_clumps(c)
         }
@@ -91,21 +97,27 @@ impl OpeningPass<'_> {
     /// [`OpeningPass::run`] with the clump kick inlined, for either build.
     #[inline(always)]
     fn run_clumps(&self, c: Chunk) -> bool {
-        self.run::<true>(c)
+        self.run::<true, false>(c)
     }
 
     /// The chunk's bodies in order, each kicked, drifted and placed (`INLINE_SPIN` as in
-    /// [`half_kick`]).
+    /// [`half_kick`]; `PLAIN`: every body is a plain sphere with isotropic inertia).
     #[inline(always)]
-    fn run<const INLINE_SPIN: bool>(&self, c: Chunk) -> bool {
+    fn run<const INLINE_SPIN: bool, const PLAIN: bool>(&self, c: Chunk) -> bool {
         let mut moved = false;
         for k in 0..c.velocity.len() {
             let bi = c.base + k;
+            // A plain chunk's body k has sphere lo + k.
+            let spheres = if PLAIN {
+                c.lo + k..c.lo + k + 1
+            } else {
+                self.body_spheres[bi] as usize..self.body_spheres[bi + 1] as usize
+            };
             // The spheres' records and positions are only written here, so their lines would
             // come into the cache when the store reaches it, and every later store, and any load
             // that waits on one, would queue behind it. Asked for a few bodies ahead, they are
             // there when written.
-            let ahead = self.body_spheres[bi] as usize - c.lo + WRITE_AHEAD;
+            let ahead = spheres.start - c.lo + WRITE_AHEAD;
             if ahead < c.kin.len() {
                 prefetch(&c.kin[ahead]);
                 prefetch(&c.kin[ahead].angular_velocity); // the record's second line
@@ -113,7 +125,7 @@ impl OpeningPass<'_> {
             }
             let (v, l, w, q, x) =
                 (&mut c.velocity[k], &mut c.momentum[k], &mut c.omega[k], &mut c.orientation[k], &mut c.position[k]);
-            moved |= self.body::<INLINE_SPIN>(bi, v, l, w, q, x, c.lo, c.sphere_position, c.kin);
+            moved |= self.body::<INLINE_SPIN, PLAIN>(bi, v, l, w, q, x, spheres, c.lo, c.sphere_position, c.kin);
         }
         moved
     }
@@ -127,7 +139,7 @@ impl OpeningPass<'_> {
     /// stores ahead of it are now quick).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn body<const INLINE_SPIN: bool>(
+    fn body<const INLINE_SPIN: bool, const PLAIN: bool>(
         &self,
         bi: usize,
         v: &mut Vec3,
@@ -135,6 +147,7 @@ impl OpeningPass<'_> {
         w: &mut Vec3,
         q: &mut Quat,
         x: &mut Vec3,
+        spheres: std::ops::Range<usize>,
         lo: usize,
         sphere_position: &mut [Vec3],
         kin: &mut [SphereKin],
@@ -145,21 +158,28 @@ impl OpeningPass<'_> {
             self.alarm.store(true, Ordering::Relaxed);
         }
         *x += *v * dt;
-        // q̇ = ½(0, ω)⊗q, one step and renormalised: no trigonometry per body and step.
-        let hq = 0.5 * dt;
-        let qi = q.into_inner();
-        let dq = nalgebra::Quaternion::new(0.0, w.x * hq, w.y * hq, w.z * hq) * qi;
-        let qn = qi + dq;
-        *q = Quat::new_unchecked(qn * inverse_norm(qn.norm_squared()));
+        // Nothing of a plain sphere with isotropic inertia depends on its orientation: turning it
+        // took a fifth of the pass (at 80,000 free-falling spheres on one thread).
+        if !PLAIN || self.turn_spheres {
+            // q̇ = ½(0, ω)⊗q, one step and renormalised: no trigonometry per body and step.
+            let hq = 0.5 * dt;
+            let qi = q.into_inner();
+            let dq = nalgebra::Quaternion::new(0.0, w.x * hq, w.y * hq, w.z * hq) * qi;
+            let qn = qi + dq;
+            *q = Quat::new_unchecked(qn * inverse_norm(qn.norm_squared()));
+        }
         // An isotropic body's ω = L/I does not depend on its orientation: the kick has
         // already set it.
-        if !Bodies::isotropic(inertia) {
+        if !PLAIN && !Bodies::isotropic(inertia) {
             *w = Bodies::omega_from_momentum(q, inertia, l);
         }
         let mut moved = false;
-        for s in self.body_spheres[bi] as usize..self.body_spheres[bi + 1] as usize {
+        let zero = Vec3::zeros();
+        for s in spheres {
             debug_assert_eq!(self.sphere_body[s] as usize, bi);
-            let k = SphereKin::placed(q, x, v, m, w, &self.offset[s], self.radius[s], self.material[s]);
+            let offset = if PLAIN { &zero } else { &self.offset[s] };
+            debug_assert!(!PLAIN || self.offset[s] == Vec3::zeros());
+            let k = SphereKin::placed(q, x, v, m, w, offset, self.radius[s], self.material[s]);
             sphere_position[s - lo] = k.position;
             moved |= self.neighbors.moved_too_far(s, &k.position);
             kin[s - lo] = k;
