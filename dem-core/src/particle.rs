@@ -14,7 +14,9 @@ pub struct Bodies {
     pub position: Vec<Vec3>,
     /// Velocity of the centre of mass, m/s.
     pub velocity: Vec<Vec3>,
-    /// Orientation, body frame → world.
+    /// Orientation, body frame → world. A plain sphere's (one sphere at the centre of mass, equal
+    /// principal moments) stays as created unless the world tracks it
+    /// ([`crate::World::track_sphere_orientations`]): nothing of such a sphere depends on it.
     pub orientation: Vec<Quat>,
     /// Angular velocity in the world frame, rad/s (kept consistent with `angular_momentum`).
     pub angular_velocity: Vec<Vec3>,
