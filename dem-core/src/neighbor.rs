@@ -52,6 +52,8 @@ pub struct NeighborList {
     /// Indices of the pairs that straddle two blocks, grouped by their second sphere, in pair
     /// order.
     pub cross: Vec<u32>,
+    /// For each pair, its place in `cross` if it straddles two blocks (`u32::MAX` otherwise).
+    pub cross_slot: Vec<u32>,
     /// Sphere positions at the last build.
     reference: Vec<Vec3>,
     /// Skin distance, m.
@@ -127,6 +129,7 @@ impl NeighborList {
         self.block_pairs.clear();
         self.cross_start.clear();
         self.cross.clear();
+        self.cross_slot.clear();
     }
 
     /// Rebuilds the list for spheres at `positions` with `radius` and owning `body`.
@@ -204,13 +207,16 @@ impl NeighborList {
         }
         let mut fill = count.clone();
         let mut cross = vec![0u32; count[n] as usize];
+        let mut slot = vec![u32::MAX; self.pairs.len()];
         for (k, p) in self.pairs.iter().enumerate().filter(|(_, p)| straddles(p)) {
             let at = &mut fill[p[1] as usize];
             cross[*at as usize] = k as u32;
+            slot[k] = *at;
             *at += 1;
         }
         self.cross_start = count;
         self.cross = cross;
+        self.cross_slot = slot;
     }
 }
 

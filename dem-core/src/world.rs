@@ -6,6 +6,7 @@
 //! per body in a fixed order ([`gather`]), with no atomics or thread-local sums, so 1 and 2
 //! threads give bit-identical states.
 
+mod cross_out;
 mod gather;
 mod isa;
 mod opening_pass;
@@ -59,21 +60,12 @@ struct WallContact {
     seen: bool,
 }
 
-/// What a pair contributes to its second sphere this step: one cache line, written by the pair
-/// pass for a pair that straddles two blocks and read by the gather of that sphere (and, for
-/// outputs, for every touching pair). The torque and rolling torque come from the contact batch,
-/// which has them anyway: the gather only adds them up (see [`gather`]).
+/// A touching pair's force and overlap this step, kept for every touching pair with
+/// [`World::record_contacts`] (for outputs that report contact forces).
 #[derive(Debug, Clone, Copy, Default)]
-#[repr(align(64))]
 struct PairOut {
     /// Force on the first sphere, N (the second gets its negative).
     force: Vec3,
-    /// Subtracted from the second sphere's torque sum, N·m: l·(n × F), with l its centre's
-    /// distance to the contact point.
-    torque: Vec3,
-    /// Added to the second sphere's rolling-torque sum, N·m: μr·|F_n,elastic| times the distance
-    /// from its body's centre of mass to the contact point.
-    roll: f64,
     /// Overlap, m.
     overlap: f64,
 }
@@ -189,7 +181,10 @@ pub struct World {
     wall_range: Vec<f64>,
     /// Spheres too far from a wall to be tested against it this step.
     wall_far: FarMarks,
+    /// Every touching pair's record, with [`World::record_contacts`] (empty otherwise).
     pair_out: Vec<PairOut>,
+    /// The straddling pairs' records for their second spheres' gathers.
+    cross_out: Vec<cross_out::CrossOut>,
     /// Each sphere's sums of its pair forces this step.
     sphere_sum: Vec<SphereSum>,
     /// Wall-clock time per phase of the steps so far.
@@ -331,6 +326,8 @@ impl Clone for World {
             wall_range: self.wall_range.clone(),
             wall_far: self.wall_far.clone(),
             pair_out: self.pair_out.clone(),
+            // Set by every pair pass before the gather reads it.
+            cross_out: Vec::new(),
             sphere_sum: self.sphere_sum.clone(),
             times: self.times,
             record_contacts: self.record_contacts,
@@ -372,6 +369,7 @@ impl World {
             wall_range: Vec::new(),
             wall_far: FarMarks::default(),
             pair_out: Vec::new(),
+            cross_out: Vec::new(),
             sphere_sum: Vec::new(),
             times: PhaseTimes::default(),
             record_contacts: false,
@@ -917,7 +915,7 @@ impl World {
             alarm: &self.alarm,
             record_all: self.record_contacts,
         }
-        .run(&mut self.neighbors, &mut self.pair_out, &mut self.sphere_sum);
+        .run(&mut self.neighbors, &mut self.pair_out, &mut self.cross_out, &mut self.sphere_sum);
         self.contacts_recorded = self.record_contacts;
         t0 = PhaseTimes::lap(&mut self.times.pairs, t0);
         let bd = &mut self.bodies;
@@ -929,7 +927,7 @@ impl World {
             spheres: &self.spheres,
             kin: &self.kin,
             sums: &self.sphere_sum,
-            pairs_out: &self.pair_out,
+            cross_out: &self.cross_out,
             neighbors: &self.neighbors,
             constants: &self.constants,
             nmat,

@@ -5,7 +5,7 @@
 //! pairs, each in list order), then walls in wall order. Wall contacts are kept per body, so each
 //! body's gather owns its state, and the order of every sum depends on the sphere count alone.
 //!
-//! A straddling pair's record ([`PairOut`]) holds the torque and rolling torque its second sphere
+//! A straddling pair's record ([`CrossOut`]) holds the torque and rolling torque its second sphere
 //! gets, which the contact batch computes for both ends anyway, so the gather only adds them up.
 //! It used to derive them from the record's normal and overlap: a cross product per pair, and a
 //! square root for a clump's arm. Measured on the peer benchmark at 5,000 spheres on one thread,
@@ -13,10 +13,11 @@
 //! the opening pass's. The same bits: the batch's test checks both ends' torques against the
 //! one-pair code.
 
+use super::cross_out::CrossOut;
 use super::isa::v3_twin;
 use super::opening_pass::WRITE_AHEAD;
 use super::pair_pass::SphereSum;
-use super::{PairOut, SphereKin, WallContact, WallPush, half_kick};
+use super::{SphereKin, WallContact, WallPush, half_kick};
 use crate::contact::{ContactInput, ContactState, PairConstants, contact_force, rolling};
 use crate::math::{Quat, Vec3};
 use crate::neighbor::NeighborList;
@@ -38,8 +39,9 @@ pub(super) struct Gather<'a> {
     pub kin: &'a [SphereKin],
     /// Each sphere's in-block pair sums.
     pub sums: &'a [SphereSum],
-    /// The straddling pairs' records (of the pairs whose contact has formed, in the list).
-    pub pairs_out: &'a [PairOut],
+    /// The straddling pairs' records, in the order of the neighbour list's `cross` (set for the
+    /// pairs whose contact has formed).
+    pub cross_out: &'a [CrossOut],
     pub neighbors: &'a NeighborList,
     /// Pair constants, n×n by material.
     pub constants: &'a [Option<PairConstants>],
@@ -113,7 +115,7 @@ impl Gather<'_> {
             spheres,
             kin,
             sums,
-            pairs_out,
+            cross_out,
             neighbors: nl,
             constants,
             nmat,
@@ -158,14 +160,15 @@ impl Gather<'_> {
                 // A plain sphere's arm is zero: its packed record's second line is not read.
                 let plain = plain_chunk || spheres.offset[s] == Vec3::zeros();
                 let offset = if plain { Vec3::zeros() } else { kin[s].offset };
-                for &k in &nl.cross[nl.cross_start[s] as usize..nl.cross_start[s + 1] as usize] {
+                let slots = nl.cross_start[s] as usize..nl.cross_start[s + 1] as usize;
+                for (&k, o) in nl.cross[slots.clone()].iter().zip(&cross_out[slots]) {
                     if !nl.formed[k as usize] {
                         continue;
                     }
-                    let o = &pairs_out[k as usize];
-                    fs -= o.force;
-                    ts -= o.torque;
-                    rs += o.roll;
+                    let (force, torque, roll) = o.get();
+                    fs -= force;
+                    ts -= torque;
+                    rs += roll;
                 }
                 f += fs;
                 t += if plain { ts } else { offset.cross(&fs) + ts };

@@ -3,7 +3,7 @@
 //! Spheres come in blocks of consecutive indices ([`crate::neighbor::block_size`]). One task per
 //! block evaluates the pairs whose first sphere is in it, in list order, and adds each force to
 //! both spheres' sums when the second sphere is in the block too. A pair that straddles two
-//! blocks adds to its first sphere here and leaves a [`PairOut`] record for its second, which the
+//! blocks adds to its first sphere here and leaves a [`CrossOut`] record for its second, which the
 //! body gather reads. Most pairs are inside one block (spheres are sorted along a space-filling
 //! curve), so most forces go straight into sums that stay in a core's cache. Before this pass
 //! every pair wrote a 64-byte record that both ends then read back, and on 80,000 spheres that
@@ -16,6 +16,7 @@
 //! same bits. Measured on the peer benchmark (20,000 spheres, 1 and 2 threads), that ran at
 //! 1.18–1.39 times the rate of the pass that evaluated one pair at a time.
 
+use super::cross_out::{self, CrossOut};
 use super::isa::v3_twin;
 use super::pair_batch::PairBatch;
 use super::tasks::for_each_task;
@@ -48,9 +49,21 @@ pub(super) struct SphereSum {
     pub roll: f64,
 }
 
-/// One block's work: its first sphere, its pairs, and their states, records and formed flags,
-/// and its spheres' sums.
-type Task<'a> = (usize, &'a [[u32; 2]], &'a mut [ContactState], &'a mut [PairOut], &'a mut [bool], &'a mut [SphereSum]);
+/// One block's work: its first sphere, its pairs, and their states, records (empty unless every
+/// touching pair's is kept), formed flags and places among the straddling pairs, and its spheres'
+/// sums.
+type Task<'a> =
+    (usize, &'a [[u32; 2]], &'a mut [ContactState], &'a mut [PairOut], &'a mut [bool], &'a [u32], &'a mut [SphereSum]);
+
+/// What one block's pairs read besides their own states: the block's first sphere, its pairs,
+/// their places among the straddling pairs, and the straddling pairs' records.
+#[derive(Clone, Copy)]
+struct Block<'a> {
+    base: usize,
+    pairs: &'a [[u32; 2]],
+    slots: &'a [u32],
+    cross: &'a [CrossOut],
+}
 
 /// What the pass reads.
 pub(super) struct PairPass<'a> {
@@ -73,13 +86,26 @@ pub(super) struct PairPass<'a> {
 
 impl PairPass<'_> {
     /// Evaluates every listed pair, updating its contact state and formed flag, into `sums` (one
-    /// per sphere) and, for straddling pairs (all touching pairs with `record_all`), `out`. A pair
-    /// touches this step, and has its record, when its contact has formed after the pass.
-    pub fn run(&self, nl: &mut NeighborList, out: &mut Vec<PairOut>, sums: &mut Vec<SphereSum>) {
+    /// per sphere), `cross` (one per straddling pair, in the order of [`NeighborList::cross`]) and,
+    /// with `record_all`, `out` (one per listed pair). A pair touches this step, and has its
+    /// records, when its contact has formed after the pass.
+    pub fn run(
+        &self,
+        nl: &mut NeighborList,
+        out: &mut Vec<PairOut>,
+        cross: &mut Vec<CrossOut>,
+        sums: &mut Vec<SphereSum>,
+    ) {
         let n = self.kin.len();
-        out.resize(nl.pairs.len(), PairOut::default());
+        if self.record_all {
+            out.resize(nl.pairs.len(), PairOut::default());
+        } else {
+            out.clear();
+        }
+        cross_out::resize(cross, nl.cross.len());
         sums.resize(n, SphereSum::default());
-        let NeighborList { pairs, state, formed, block, block_pairs, .. } = nl;
+        let NeighborList { pairs, state, formed, block, block_pairs, cross_slot, .. } = nl;
+        assert_eq!(cross_slot.len(), pairs.len(), "a neighbour list used before it was built");
         if formed.len() != state.len() {
             // A list whose states were set from outside (the builds and renumberings keep both).
             *formed = state.iter().map(ContactState::formed).collect();
@@ -92,19 +118,20 @@ impl PairPass<'_> {
             let range = block_pairs[b] as usize..block_pairs[b + 1] as usize;
             let len = range.len();
             let (st_b, st_r) = std::mem::take(&mut st).split_at_mut(len);
-            let (o_b, o_r) = std::mem::take(&mut o).split_at_mut(len);
+            let (o_b, o_r) = std::mem::take(&mut o).split_at_mut(if self.record_all { len } else { 0 });
             let (fo_b, fo_r) = std::mem::take(&mut fo).split_at_mut(len);
             let spheres = block.min(su.len());
             let (su_b, su_r) = std::mem::take(&mut su).split_at_mut(spheres);
             (st, o, fo, su) = (st_r, o_r, fo_r, su_r);
-            tasks.push((b * block, &pairs[range], st_b, o_b, fo_b, su_b));
+            tasks.push((b * block, &pairs[range.clone()], st_b, o_b, fo_b, &cross_slot[range], su_b));
         }
+        let cross = &cross[..];
         // The blocks in sphere order: each thread's share of them is then the spheres it placed
         // in the opening pass and gathers after, in its own cache, and a thread done early takes
         // what is left of the other's, a block at a time. (Sorted largest first, for balance, a
         // share's blocks lie all over the pile: that ran about 4 % slower at 5,000 spheres on 2
         // threads.)
-        for_each_task(tasks, PairBatch::boxed, |batch, task| self.block(batch, task));
+        for_each_task(tasks, PairBatch::boxed, |batch, task| self.block(batch, cross, task));
     }
 
     v3_twin!(
@@ -113,13 +140,14 @@ impl PairPass<'_> {
         block,
         block_v3,
         block_any,
-        (batch: &mut PairBatch, task: Task<'_>)
+        (batch: &mut PairBatch, cross: &[CrossOut], task: Task<'_>)
     );
 
     /// [`PairPass::block`], for either build.
     #[inline(always)]
-    fn block_any(&self, batch: &mut PairBatch, task: Task<'_>) {
-        let (base, pairs, states, outs, formed, sums) = task;
+    fn block_any(&self, batch: &mut PairBatch, cross: &[CrossOut], task: Task<'_>) {
+        let (base, pairs, states, outs, formed, slots, sums) = task;
+        let block = Block { base, pairs, slots, cross };
         sums.fill(SphereSum::default());
         // The constants of the batch's pairs.
         let mut batch_constants = usize::MAX;
@@ -154,19 +182,19 @@ impl PairPass<'_> {
                     continue;
                 }
                 if batch.is_full() || (ci != batch_constants && !batch.is_empty()) {
-                    self.apply(batch, batch_constants, base, pairs, states, outs, formed, sums);
+                    self.apply(batch, batch_constants, block, states, outs, formed, sums);
                 }
                 batch_constants = ci;
                 batch.push(k, ki, kj, &(ki.position - kj.position), &states[k]);
             }
         }
         if !batch.is_empty() {
-            self.apply(batch, batch_constants, base, pairs, states, outs, formed, sums);
+            self.apply(batch, batch_constants, block, states, outs, formed, sums);
         }
     }
 
     /// Evaluates the pairs of `batch` (constants `ci`; slots name pairs by their index into
-    /// this block's `pairs`, `states`, `outs` and `formed`) and adds their forces, in slot
+    /// this block's `pairs`, `states`, `outs`, `formed` and places among the straddling pairs) and adds their forces, in slot
     /// order, to `sums` (the block's, from sphere `base`), then empties the batch.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
@@ -174,13 +202,13 @@ impl PairPass<'_> {
         &self,
         batch: &mut PairBatch,
         ci: usize,
-        base: usize,
-        pairs: &[[u32; 2]],
+        block: Block<'_>,
         states: &mut [ContactState],
         outs: &mut [PairOut],
         formed: &mut [bool],
         sums: &mut [SphereSum],
     ) {
+        let Block { base, pairs, slots, cross } = block;
         let c = self.constants[ci].as_ref().expect("batched pairs have constants");
         if batch.evaluate(c, self.dt, self.limit) {
             self.alarm.store(true, Ordering::Relaxed);
@@ -202,9 +230,11 @@ impl PairPass<'_> {
                 sj.force -= r.force;
                 sj.torque -= r.tj;
                 sj.roll += r.roll_j;
+            } else {
+                cross[slots[k] as usize].set(&r.force, &r.tj, r.roll_j);
             }
-            if !inside || self.record_all {
-                outs[k] = PairOut { force: r.force, torque: r.tj, roll: r.roll_j, overlap: r.overlap };
+            if self.record_all {
+                outs[k] = PairOut { force: r.force, overlap: r.overlap };
             }
         }
         batch.clear();
