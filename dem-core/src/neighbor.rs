@@ -60,6 +60,10 @@ pub struct NeighborList {
     pub skin: f64,
     /// Number of builds so far.
     pub builds: u64,
+    /// The arrays of the list before last, which the next build fills (see [`NeighborList::rebuild`]).
+    spare: ChunkList,
+    /// Where the CSR's next entry of each sphere goes, kept from build to build.
+    spare_fill: Vec<u32>,
 }
 
 impl NeighborList {
@@ -138,7 +142,6 @@ impl NeighborList {
         self.builds += 1;
         self.reference.clear();
         self.reference.par_extend(positions.par_iter().copied());
-        let (mut new_pairs, mut new_state, mut new_formed) = (Vec::new(), Vec::new(), Vec::new());
         if n > 1 {
             let grid = Grid::new(positions, radius, body, self.skin);
             let skin = self.skin;
@@ -176,19 +179,40 @@ impl NeighborList {
                     (out, states, formed)
                 })
                 .collect();
+            // Joined in parallel, each chunk into its piece of the list, in the arrays of the
+            // build before last: their memory is already the process's, so no page is faulted in
+            // and zeroed, and only a list longer than theirs writes defaults (measured at 80,000
+            // spheres on 2 threads: the serial join took 1.5 ms of a 19 ms build).
             let total = chunks.iter().map(|c| c.0.len()).sum();
-            new_pairs.reserve(total);
-            new_state.reserve(total);
-            new_formed.reserve(total);
-            for (p, st, f) in chunks {
-                new_pairs.extend_from_slice(&p);
-                new_state.extend_from_slice(&st);
-                new_formed.extend_from_slice(&f);
+            let (spare_pairs, spare_state, spare_formed) = &mut self.spare;
+            spare_pairs.resize(total, [0, 0]);
+            spare_state.resize(total, ContactState::default());
+            spare_formed.resize(total, false);
+            let mut pieces = Vec::with_capacity(chunks.len());
+            let (mut p, mut st, mut f) = (&mut spare_pairs[..], &mut spare_state[..], &mut spare_formed[..]);
+            for c in &chunks {
+                let len = c.0.len();
+                let (p_c, p_r) = std::mem::take(&mut p).split_at_mut(len);
+                let (st_c, st_r) = std::mem::take(&mut st).split_at_mut(len);
+                let (f_c, f_r) = std::mem::take(&mut f).split_at_mut(len);
+                (p, st, f) = (p_r, st_r, f_r);
+                pieces.push((c, p_c, st_c, f_c));
             }
+            pieces.into_par_iter().for_each(|(c, p, st, f)| {
+                p.copy_from_slice(&c.0);
+                st.copy_from_slice(&c.1);
+                f.copy_from_slice(&c.2);
+            });
+        } else {
+            let (spare_pairs, spare_state, spare_formed) = &mut self.spare;
+            spare_pairs.clear();
+            spare_state.clear();
+            spare_formed.clear();
         }
-        self.formed = new_formed;
-        self.pairs = new_pairs;
-        self.state = new_state;
+        // The new list in place, and the old one's arrays kept for the next build.
+        std::mem::swap(&mut self.pairs, &mut self.spare.0);
+        std::mem::swap(&mut self.state, &mut self.spare.1);
+        std::mem::swap(&mut self.formed, &mut self.spare.2);
         // Blocks: where each block's pairs begin (pairs are sorted by their first sphere).
         self.block = block_size(n);
         let blocks = n.div_ceil(self.block).max(1);
@@ -198,25 +222,30 @@ impl NeighborList {
         // block is a power of two: a shift, not a division, tells a pair's blocks apart.
         let shift = self.block.trailing_zeros();
         let straddles = |p: &[u32; 2]| (p[0] >> shift) != (p[1] >> shift);
-        let mut count = vec![0u32; n + 1];
+        // Into the arrays of the last build, for the same reason as the join.
+        let count = &mut self.cross_start;
+        count.clear();
+        count.resize(n + 1, 0);
         for p in self.pairs.iter().filter(|p| straddles(p)) {
             count[p[1] as usize + 1] += 1;
         }
         for i in 0..n {
             count[i + 1] += count[i];
         }
-        let mut fill = count.clone();
-        let mut cross = vec![0u32; count[n] as usize];
-        let mut slot = vec![u32::MAX; self.pairs.len()];
+        let fill = &mut self.spare_fill;
+        fill.clear();
+        fill.extend_from_slice(&count[..n]);
+        let (cross, slot) = (&mut self.cross, &mut self.cross_slot);
+        cross.clear();
+        cross.resize(count[n] as usize, 0);
+        slot.clear();
+        slot.resize(self.pairs.len(), u32::MAX);
         for (k, p) in self.pairs.iter().enumerate().filter(|(_, p)| straddles(p)) {
             let at = &mut fill[p[1] as usize];
             cross[*at as usize] = k as u32;
             slot[k] = *at;
             *at += 1;
         }
-        self.cross_start = count;
-        self.cross = cross;
-        self.cross_slot = slot;
     }
 }
 
