@@ -2,12 +2,13 @@
 //! drift of positions and orientations, and the placing of each body's spheres at its new pose
 //! (with the pair pass's packed records), chunk by chunk.
 //!
-//! A chunk of plain spheres (one sphere each, at the centre of mass, with isotropic inertia) runs a
-//! loop that reads no offsets and no sphere ranges, and turns no orientations unless asked
+//! A chunk of plain spheres (one sphere each, at the centre of mass, with isotropic inertia) runs
+//! a loop that reads no offsets and no sphere ranges, and turns no orientations unless asked
 //! ([`super::World::track_sphere_orientations`]); a chunk of other isotropic bodies one whose
-//! clump kick stays behind a call, and a chunk with clumps one with that kick inlined. Inlined in the one loop for both, the clump code made the
-//! spheres' kicks slower (4 % of a bench step); behind a call, it made the clumps' slower (the
-//! quick repose trial took 7 % more time). Both loops do the same operations in the same order.
+//! clump kick stays behind a call, and a chunk with clumps one with that kick inlined. Inlined in
+//! one loop for both, the clump code made the spheres' kicks slower (4 % of a bench step); behind
+//! a call, it made the clumps' slower (the quick repose trial took 7 % more time). The loops do
+//! the operations they share in the same order.
 
 use super::isa::v3_twin;
 use super::{SphereKin, half_kick, inverse_norm};
