@@ -60,7 +60,8 @@ pub struct NeighborList {
     pub skin: f64,
     /// Number of builds so far.
     pub builds: u64,
-    /// The arrays of the list before last, which the next build fills (see [`NeighborList::rebuild`]).
+    /// The arrays of the list before last, which the next build fills
+    /// (see [`NeighborList::rebuild`]).
     spare: ChunkList,
     /// Where the CSR's next entry of each sphere goes, kept from build to build.
     spare_fill: Vec<u32>,

@@ -567,6 +567,7 @@ impl World {
             *body = new_body[*body as usize].expect("a kept sphere belongs to a kept body") as u32;
         }
         self.body_spheres = starts;
+        self.mark_plain_chunks();
         self.renumber_sphere_contacts(&new_sphere);
         Ok(new_body)
     }
@@ -588,7 +589,6 @@ impl World {
     /// spheres were compacted or reordered (`new_sphere`: old index → new, `None` if removed; a
     /// body's wall contacts must already sit with their body's new index).
     fn renumber_sphere_contacts(&mut self, new_sphere: &[Option<u32>]) {
-        self.mark_plain_chunks();
         for contacts in &mut self.wall_contacts {
             for c in contacts.iter_mut() {
                 c.sphere = new_sphere[c.sphere as usize].expect("a kept body's sphere is kept");

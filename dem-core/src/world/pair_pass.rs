@@ -193,9 +193,10 @@ impl PairPass<'_> {
         }
     }
 
-    /// Evaluates the pairs of `batch` (constants `ci`; slots name pairs by their index into
-    /// this block's `pairs`, `states`, `outs`, `formed` and places among the straddling pairs) and adds their forces, in slot
-    /// order, to `sums` (the block's, from sphere `base`), then empties the batch.
+    /// Evaluates the pairs of `batch` (constants `ci`; slots name pairs by their index into this
+    /// block's `pairs`, `states`, `outs`, `formed` and places among the straddling pairs) and
+    /// adds their forces, in slot order, to `sums` (the block's, from sphere `base`), then empties
+    /// the batch.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn apply(

@@ -92,6 +92,7 @@ impl World {
             }
             self.body_spheres.push(self.spheres.len() as u32);
         }
+        self.mark_plain_chunks();
         self.renumber_sphere_contacts(&new_sphere);
         self.sorted_at = self.step;
         let mut new_index = vec![0; n];
