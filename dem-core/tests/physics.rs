@@ -856,3 +856,57 @@ fn a_plain_spheres_orientation_turns_only_when_tracked_and_nothing_else_of_the_r
     let turned = on.bodies.orientation.iter().filter(|q| q.angle() > 1e-6).count();
     assert!(turned > 20, "only {turned} of {} tracked spheres turned", on.bodies.len());
 }
+
+#[test]
+fn spheres_and_clumps_mixed_by_a_sort_or_a_removal_move_as_when_left_in_place() {
+    // Ten idle spheres far away and 246 spheres, the first chunk of 256 bodies that the passes
+    // take, then 256 dumbbells, the spheres and dumbbells on alternate sites of a lattice,
+    // colliding and sticking (JKR). A sort puts both kinds into every chunk, and removing the
+    // idle spheres moves ten dumbbells into the first chunk, so which chunks hold only plain
+    // spheres must be made again; otherwise a dumbbell is placed, summed and kicked as a sphere.
+    // The order of the sums changes, so the runs agree to rounding.
+    use dem_core::clump::ClumpTemplate;
+    use dem_core::math::Quat;
+    let bell =
+        ClumpTemplate::new("dumbbell", vec![(Vec3::new(-0.6 * R, 0.0, 0.0), R), (Vec3::new(0.6 * R, 0.0, 0.0), R)])
+            .unwrap();
+    // Velocities of up to 0.5 m/s, each component from a hash of the body and axis.
+    let v = |k: usize| Vec3::from_fn(|c, _| ((k * 3 + c).wrapping_mul(2654435761) % 1000) as f64 / 1000.0 - 0.5);
+    let site = |k: usize| Vec3::new((k % 8) as f64, ((k / 8) % 8) as f64, (k / 64) as f64) * 2.8 * R;
+    let build = || {
+        let mut w = World::new(table(0.5, 0.5, 0.02, 0.3), Vec3::zeros());
+        for k in 0..10 {
+            w.add_sphere(Vec3::new(1.0, 1.0, k as f64 * 0.01), Vec3::zeros(), R, 0, 0).unwrap();
+        }
+        for k in 0..246 {
+            w.add_sphere(site(2 * k), v(k), R, 0, 0).unwrap();
+        }
+        for k in 0..256 {
+            w.add_clump(&bell, site(2 * k + 1), Quat::identity(), v(k + 256), 0, 0).unwrap();
+        }
+        w.step().unwrap();
+        w
+    };
+    let mut left = build();
+    let mut sorted = build();
+    sorted.sort_spatially();
+    let mut removed = build();
+    let mut gone = vec![false; removed.bodies.len()];
+    gone[..10].iter_mut().for_each(|g| *g = true);
+    removed.remove_bodies(&gone).unwrap();
+    for w in [&mut left, &mut sorted, &mut removed] {
+        w.run_until(4e-3, |_| false);
+    }
+    assert!(left.contact_count() > 50, "only {} contacts: the comparison would prove little", left.contact_count());
+    for other in [&sorted, &removed] {
+        let mut worst: f64 = 0.0;
+        for (i, id) in left.bodies.id.iter().enumerate().skip(10) {
+            let j = other.body_index(*id).expect("a kept body");
+            worst = worst.max((left.bodies.position[i] - other.bodies.position[j]).norm());
+            for (a, b) in left.body_sphere_range(i).zip(other.body_sphere_range(j)) {
+                worst = worst.max((left.spheres.position[a] - other.spheres.position[b]).norm());
+            }
+        }
+        assert!(worst < 1e-12, "largest difference {worst:e} m");
+    }
+}
