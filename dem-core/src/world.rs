@@ -27,7 +27,7 @@ use crate::particle::{Bodies, Spheres};
 use crate::timestep::{DEFAULT_FRACTION, rayleigh};
 use crate::wall::{FarMarks, Pose, Wall};
 use gather::{BodyChunk, Gather};
-use opening_pass::{Chunk, OpeningPass};
+use opening_pass::{Chunk, OpeningPass, Placing};
 use pair_pass::{PairPass, SphereSum};
 pub use phase_times::PhaseTimes;
 use rayon::prelude::*;
@@ -70,16 +70,16 @@ struct PairOut {
     overlap: f64,
 }
 
-/// What the pair pass needs of one sphere this step, packed in two cache lines: a pair then
-/// reads two records instead of eight scattered arrays per sphere (measured: the pass took 8 %
-/// less time on the peer benchmark). Filled when the spheres are placed at their bodies' poses.
+/// What the pair pass needs of a sphere's motion this step, in one cache line. Where the sphere
+/// is comes apart, in its [`SphereAt`], and a clump sphere's arm in the world's `arm`: a pair of
+/// plain spheres that may touch then reads one line of each sphere here, after the screening
+/// has read their centres from an array a quarter the size. (In one record of two lines with the
+/// centre and the arm, the screening's loads of the second sphere's first line and the pushes'
+/// of its second line held a third of the pass's samples at 20,000 spheres on one thread.) Filled
+/// when the spheres are placed at their bodies' poses.
 #[derive(Debug, Clone, Copy, Default)]
 #[repr(C, align(64))]
 struct SphereKin {
-    /// Centre, m.
-    position: Vec3,
-    /// Radius, m.
-    radius: f64,
     /// The body's velocity, m/s.
     velocity: Vec3,
     /// The body's mass, kg.
@@ -88,41 +88,48 @@ struct SphereKin {
     angular_velocity: Vec3,
     /// Material index.
     material: u32,
-    /// Centre less the body's centre of mass, m (zero for a plain sphere).
-    offset: Vec3,
+    /// The sphere is at its body's centre of mass: its arm is zero, and is not read.
+    plain: bool,
 }
 
-// The opening pass asks for a record's two cache lines through its start and its spin, which must
-// therefore begin the second line.
-const _: () = assert!(std::mem::offset_of!(SphereKin, angular_velocity) == 64);
+/// Where a sphere is this step: its centre and radius, in half a cache line, which is all that
+/// the pair pass's screening reads of a listed pair.
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(C, align(32))]
+struct SphereAt {
+    /// Centre, m.
+    position: Vec3,
+    /// Radius, m.
+    radius: f64,
+}
 
-impl SphereKin {
-    /// The record of a sphere at body-frame `offset` from the centre of mass of a body at `centre`
-    /// with orientation `q`, moving at `velocity` and `angular_velocity` (a plain sphere, offset
-    /// zero, takes no rotation).
-    #[inline]
-    #[allow(clippy::too_many_arguments)]
-    fn placed(
-        q: &Quat,
-        centre: &Vec3,
-        velocity: &Vec3,
-        mass: f64,
-        angular_velocity: &Vec3,
-        offset: &Vec3,
-        radius: f64,
-        material: u16,
-    ) -> Self {
-        let arm = if *offset == Vec3::zeros() { Vec3::zeros() } else { q.transform_vector(offset) };
-        SphereKin {
-            position: centre + arm,
-            radius,
-            velocity: *velocity,
-            mass,
-            angular_velocity: *angular_velocity,
-            material: u32::from(material),
-            offset: arm,
-        }
-    }
+const _: () = assert!(std::mem::size_of::<SphereKin>() == 64 && std::mem::size_of::<SphereAt>() == 32);
+
+/// A sphere at body-frame `offset` from the centre of mass of a body at `centre` with orientation
+/// `q`, moving at `velocity` and `angular_velocity`: where it is, its record, and its arm (centre
+/// less the body's centre of mass, m; a plain sphere, offset zero, takes no rotation).
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn placed(
+    q: &Quat,
+    centre: &Vec3,
+    velocity: &Vec3,
+    mass: f64,
+    angular_velocity: &Vec3,
+    offset: &Vec3,
+    radius: f64,
+    material: u16,
+) -> (SphereAt, SphereKin, Vec3) {
+    let plain = *offset == Vec3::zeros();
+    let arm = if plain { Vec3::zeros() } else { q.transform_vector(offset) };
+    let kin = SphereKin {
+        velocity: *velocity,
+        mass,
+        angular_velocity: *angular_velocity,
+        material: u32::from(material),
+        plain,
+    };
+    (SphereAt { position: centre + arm, radius }, kin, arm)
 }
 
 /// A wall force contribution of one sphere.
@@ -194,6 +201,11 @@ pub struct World {
     /// Whether the last pair pass kept them.
     contacts_recorded: bool,
     kin: Vec<SphereKin>,
+    /// Each sphere's centre and radius, beside `kin`.
+    at: Vec<SphereAt>,
+    /// Each sphere's arm this step (centre less its body's centre of mass, m), beside `kin`:
+    /// written and read only for the spheres that are not plain.
+    arm: Vec<Vec3>,
     /// Gravity, m/s².
     pub gravity: Vec3,
     dt: Option<f64>,
@@ -333,6 +345,8 @@ impl Clone for World {
             record_contacts: self.record_contacts,
             contacts_recorded: self.contacts_recorded,
             kin: self.kin.clone(),
+            at: self.at.clone(),
+            arm: self.arm.clone(),
             gravity: self.gravity,
             dt: self.dt,
             time: self.time,
@@ -375,6 +389,8 @@ impl World {
             record_contacts: false,
             contacts_recorded: false,
             kin: Vec::new(),
+            at: Vec::new(),
+            arm: Vec::new(),
             gravity,
             dt: None,
             time: 0.0,
@@ -835,17 +851,22 @@ impl World {
         let b = &self.bodies;
         let s = &mut self.spheres;
         let nl = &self.neighbors;
-        self.kin.resize(s.position.len(), SphereKin::default());
+        let n = s.position.len();
+        self.kin.resize(n, SphereKin::default());
+        self.at.resize(n, SphereAt::default());
+        self.arm.resize(n, Vec3::zeros());
         let (body, offset, radius, material) = (&s.body, &s.offset, &s.radius, &s.material);
         let moved = s
             .position
             .par_iter_mut()
             .zip(self.kin.par_iter_mut())
+            .zip(self.at.par_iter_mut())
+            .zip(self.arm.par_iter_mut())
             .enumerate()
-            .map(|(k, (x, kin))| {
+            .map(|(k, (((x, kin), at), arm))| {
                 let bi = body[k] as usize;
                 let (q, c) = (&b.orientation[bi], &b.position[bi]);
-                *kin = SphereKin::placed(
+                (*at, *kin, *arm) = placed(
                     q,
                     c,
                     &b.velocity[bi],
@@ -855,7 +876,7 @@ impl World {
                     radius[k],
                     material[k],
                 );
-                *x = kin.position;
+                *x = at.position;
                 nl.moved_too_far(k, x)
             })
             .reduce(|| false, |a, c| a || c);
@@ -908,6 +929,8 @@ impl World {
         let nmat = self.materials.len();
         PairPass {
             kin: &self.kin,
+            at: &self.at,
+            arm: &self.arm,
             constants: &self.constants,
             nmat,
             dt,
@@ -925,7 +948,7 @@ impl World {
             kick,
             dt,
             spheres: &self.spheres,
-            kin: &self.kin,
+            arm: &self.arm,
             sums: &self.sphere_sum,
             cross_out: &self.cross_out,
             neighbors: &self.neighbors,
@@ -1006,17 +1029,22 @@ impl World {
         let (sbody, offset, radius, material) = (&sp.body, &sp.offset, &sp.radius, &sp.material);
         debug_assert!(sbody.len() == sp.position.len());
         self.kin.resize(sp.position.len(), SphereKin::default());
+        self.at.resize(sp.position.len(), SphereAt::default());
+        self.arm.resize(sp.position.len(), Vec3::zeros());
         let b = &mut self.bodies;
         let n = b.len();
         // Each chunk of bodies with its spheres (contiguous, as the bodies are).
         let mut spheres = Vec::with_capacity(n.div_ceil(BODY_CHUNK));
-        let (mut xs, mut ks) = (&mut sp.position[..], &mut self.kin[..]);
+        let (mut xs, mut ks, mut ats, mut arms) =
+            (&mut sp.position[..], &mut self.kin[..], &mut self.at[..], &mut self.arm[..]);
         for c in 0..n.div_ceil(BODY_CHUNK) {
             let (lo, hi) = (bs[c * BODY_CHUNK] as usize, bs[((c + 1) * BODY_CHUNK).min(n)] as usize);
             let (x_c, x_r) = std::mem::take(&mut xs).split_at_mut(hi - lo);
             let (k_c, k_r) = std::mem::take(&mut ks).split_at_mut(hi - lo);
-            (xs, ks) = (x_r, k_r);
-            spheres.push((lo, x_c, k_c));
+            let (a_c, a_r) = std::mem::take(&mut ats).split_at_mut(hi - lo);
+            let (arm_c, arm_r) = std::mem::take(&mut arms).split_at_mut(hi - lo);
+            (xs, ks, ats, arms) = (x_r, k_r, a_r, arm_r);
+            spheres.push((lo, x_c, k_c, a_c, arm_c));
         }
         let pass = OpeningPass {
             h,
@@ -1049,7 +1077,7 @@ impl World {
         for_each_task(
             chunks,
             || (),
-            |_, (c, (((((velocity, momentum), omega), orientation), position), (lo, sphere_position, kin)))| {
+            |_, (c, (((((velocity, momentum), omega), orientation), position), (lo, sphere_position, kin, at, arm)))| {
                 let far = pass.chunk(Chunk {
                     base: c * BODY_CHUNK,
                     plain: plain_chunks.get(c).copied().unwrap_or(false),
@@ -1058,9 +1086,7 @@ impl World {
                     omega,
                     orientation,
                     position,
-                    lo,
-                    sphere_position,
-                    kin,
+                    spheres: Placing { lo, position: sphere_position, kin, at, arm },
                 });
                 if far {
                     moved.store(true, Ordering::Relaxed);

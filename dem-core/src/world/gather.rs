@@ -17,7 +17,7 @@ use super::cross_out::CrossOut;
 use super::isa::v3_twin;
 use super::opening_pass::WRITE_AHEAD;
 use super::pair_pass::SphereSum;
-use super::{SphereKin, WallContact, WallPush, half_kick};
+use super::{WallContact, WallPush, half_kick};
 use crate::contact::{ContactInput, ContactState, PairConstants, contact_force, rolling};
 use crate::math::{Quat, Vec3};
 use crate::neighbor::NeighborList;
@@ -35,8 +35,9 @@ pub(super) struct Gather<'a> {
     /// Time step, s.
     pub dt: f64,
     pub spheres: &'a Spheres,
-    /// Each sphere's state, packed.
-    pub kin: &'a [SphereKin],
+    /// Each sphere's arm (centre less its body's centre of mass, m), for the spheres that are
+    /// not plain.
+    pub arm: &'a [Vec3],
     /// Each sphere's in-block pair sums.
     pub sums: &'a [SphereSum],
     /// The straddling pairs' records, in the order of the neighbour list's `cross` (set for the
@@ -113,7 +114,7 @@ impl Gather<'_> {
             kick,
             dt,
             spheres,
-            kin,
+            arm,
             sums,
             cross_out,
             neighbors: nl,
@@ -157,9 +158,9 @@ impl Gather<'_> {
                 // is their second sphere: its force is −F, and the records hold its torques.
                 let sum = &sums[s];
                 let (mut fs, mut ts, mut rs) = (sum.force, sum.torque, sum.roll);
-                // A plain sphere's arm is zero: its packed record's second line is not read.
+                // A plain sphere's arm is zero, and is not read.
                 let plain = plain_chunk || spheres.offset[s] == Vec3::zeros();
-                let offset = if plain { Vec3::zeros() } else { kin[s].offset };
+                let offset = if plain { Vec3::zeros() } else { arm[s] };
                 let slots = nl.cross_start[s] as usize..nl.cross_start[s + 1] as usize;
                 for (&k, o) in nl.cross[slots.clone()].iter().zip(&cross_out[slots]) {
                     if !nl.formed[k as usize] {

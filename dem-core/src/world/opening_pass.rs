@@ -11,7 +11,7 @@
 //! the operations they share in the same order.
 
 use super::isa::v3_twin;
-use super::{SphereKin, half_kick, inverse_norm};
+use super::{SphereAt, SphereKin, half_kick, inverse_norm, placed};
 use crate::math::{Quat, Vec3};
 use crate::neighbor::NeighborList;
 use crate::particle::Bodies;
@@ -60,9 +60,17 @@ pub(super) struct Chunk<'a> {
     pub omega: &'a mut [Vec3],
     pub orientation: &'a mut [Quat],
     pub position: &'a mut [Vec3],
+    pub spheres: Placing<'a>,
+}
+
+/// Where one chunk's spheres go, from sphere `lo`: their positions, the pair pass's records and
+/// centres, and their arms (written only in a chunk that is not plain).
+pub(super) struct Placing<'a> {
     pub lo: usize,
-    pub sphere_position: &'a mut [Vec3],
+    pub position: &'a mut [Vec3],
     pub kin: &'a mut [SphereKin],
+    pub at: &'a mut [SphereAt],
+    pub arm: &'a mut [Vec3],
 }
 
 impl OpeningPass<'_> {
@@ -106,11 +114,13 @@ impl OpeningPass<'_> {
     #[inline(always)]
     fn run<const INLINE_SPIN: bool, const PLAIN: bool>(&self, c: Chunk) -> bool {
         let mut moved = false;
-        for k in 0..c.velocity.len() {
-            let bi = c.base + k;
+        let Chunk { base, velocity, momentum, omega, orientation, position, spheres: mut placing, .. } = c;
+        let lo = placing.lo;
+        for k in 0..velocity.len() {
+            let bi = base + k;
             // A plain chunk's body k has sphere lo + k.
             let spheres = if PLAIN {
-                c.lo + k..c.lo + k + 1
+                lo + k..lo + k + 1
             } else {
                 self.body_spheres[bi] as usize..self.body_spheres[bi + 1] as usize
             };
@@ -118,15 +128,15 @@ impl OpeningPass<'_> {
             // come into the cache when the store reaches it, and every later store, and any load
             // that waits on one, would queue behind it. Asked for a few bodies ahead, they are
             // there when written.
-            let ahead = spheres.start - c.lo + WRITE_AHEAD;
-            if ahead < c.kin.len() {
-                prefetch(&c.kin[ahead]);
-                prefetch(&c.kin[ahead].angular_velocity); // the record's second line
-                prefetch(&c.sphere_position[ahead]);
+            let ahead = spheres.start - lo + WRITE_AHEAD;
+            if ahead < placing.kin.len() {
+                prefetch(&placing.kin[ahead]);
+                prefetch(&placing.position[ahead]);
+                prefetch(&placing.at[ahead]);
             }
             let (v, l, w, q, x) =
-                (&mut c.velocity[k], &mut c.momentum[k], &mut c.omega[k], &mut c.orientation[k], &mut c.position[k]);
-            moved |= self.body::<INLINE_SPIN, PLAIN>(bi, v, l, w, q, x, spheres, c.lo, c.sphere_position, c.kin);
+                (&mut velocity[k], &mut momentum[k], &mut omega[k], &mut orientation[k], &mut position[k]);
+            moved |= self.body::<INLINE_SPIN, PLAIN>(bi, v, l, w, q, x, spheres, &mut placing);
         }
         moved
     }
@@ -149,9 +159,7 @@ impl OpeningPass<'_> {
         q: &mut Quat,
         x: &mut Vec3,
         spheres: std::ops::Range<usize>,
-        lo: usize,
-        sphere_position: &mut [Vec3],
-        kin: &mut [SphereKin],
+        placing: &mut Placing<'_>,
     ) -> bool {
         let (h, dt) = (self.h, self.dt);
         let (m, inertia) = (self.mass[bi], &self.inertia[bi]);
@@ -180,10 +188,15 @@ impl OpeningPass<'_> {
             debug_assert_eq!(self.sphere_body[s] as usize, bi);
             let offset = if PLAIN { &zero } else { &self.offset[s] };
             debug_assert!(!PLAIN || self.offset[s] == Vec3::zeros());
-            let k = SphereKin::placed(q, x, v, m, w, offset, self.radius[s], self.material[s]);
-            sphere_position[s - lo] = k.position;
-            moved |= self.neighbors.moved_too_far(s, &k.position);
-            kin[s - lo] = k;
+            let (a, k, r) = placed(q, x, v, m, w, offset, self.radius[s], self.material[s]);
+            let at = s - placing.lo;
+            placing.position[at] = a.position;
+            moved |= self.neighbors.moved_too_far(s, &a.position);
+            placing.at[at] = a;
+            placing.kin[at] = k;
+            if !PLAIN {
+                placing.arm[at] = r;
+            }
         }
         moved
     }

@@ -12,7 +12,7 @@
 //! that forms, breaks or starts its JKR solve cold) is evaluated by [`contact_force`] when its
 //! result is read.
 
-use super::SphereKin;
+use super::{SphereAt, SphereKin};
 use crate::contact::lanes::{self, LaneInput, cross, dot, each, pick};
 use crate::contact::{ContactInput, ContactState, PairConstants, contact_force};
 use crate::math::Vec3;
@@ -124,6 +124,10 @@ impl Width {
     }
 }
 
+/// One sphere of a pair as the batch reads it: where it is, its record, and its arm (m; zero for
+/// a plain sphere).
+pub(super) type Sphere<'a> = (&'a SphereAt, &'a SphereKin, &'a Vec3);
+
 /// One slot's result, as the pass adds it up.
 pub(super) struct PairResult {
     /// Force on the first sphere, N.
@@ -203,28 +207,28 @@ impl PairBatch {
         self.clumped = false;
     }
 
-    /// Adds pair `pair` (an index into the block's pairs) of spheres `ki` and `kj`, whose
-    /// centres are `d` = centre i − centre j apart (the screening has it), with its contact state
-    /// as it is now.
+    /// Adds pair `pair` (an index into the block's pairs) of spheres `i` and `j`, each where it
+    /// is, its record and its arm, whose centres are `d` = centre i − centre j apart (the
+    /// screening has it), with its contact state as it is now.
     #[inline(always)]
-    pub fn push(&mut self, pair: usize, ki: &SphereKin, kj: &SphereKin, d: &Vec3, state: &ContactState) {
+    pub fn push(&mut self, pair: usize, i: Sphere<'_>, j: Sphere<'_>, d: &Vec3, state: &ContactState) {
         let k = self.len;
         assert!(k < BATCH, "pair batch full");
         self.len += 1;
         self.pair[k] = pair as u32;
-        let (oi, oj) = (&ki.offset, &kj.offset);
-        self.clumped |= (oi.x != 0.0) | (oi.y != 0.0) | (oi.z != 0.0) | (oj.x != 0.0) | (oj.y != 0.0) | (oj.z != 0.0);
+        let ((ai, ki, oi), (aj, kj, oj)) = (i, j);
+        self.clumped |= !(ki.plain & kj.plain);
         for c in 0..3 {
             self.d[c][k] = d[c];
             self.vi[c][k] = ki.velocity[c];
             self.vj[c][k] = kj.velocity[c];
             self.wi[c][k] = ki.angular_velocity[c];
             self.wj[c][k] = kj.angular_velocity[c];
-            self.oi[c][k] = ki.offset[c];
-            self.oj[c][k] = kj.offset[c];
+            self.oi[c][k] = oi[c];
+            self.oj[c][k] = oj[c];
             self.t[c][k] = state.tangential[c];
         }
-        (self.ri[k], self.rj[k], self.mi[k], self.mj[k]) = (ki.radius, kj.radius, ki.mass, kj.mass);
+        (self.ri[k], self.rj[k], self.mi[k], self.mj[k]) = (ai.radius, aj.radius, ki.mass, kj.mass);
         self.warm[k] = f64::from(state.root_contact_radius);
         self.breakoff[k] = state.breakoff();
     }
@@ -443,15 +447,39 @@ mod tests {
         Vec3::new(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)) * scale
     }
 
-    fn sphere(rng: &mut SplitMix64, position: Vec3, clump: bool) -> SphereKin {
+    /// A sphere as the one-pair code read it: its centre (m), radius (m), motion and arm (m).
+    #[derive(Clone, Copy)]
+    struct TestSphere {
+        position: Vec3,
+        radius: f64,
+        velocity: Vec3,
+        mass: f64,
+        angular_velocity: Vec3,
+        offset: Vec3,
+    }
+
+    impl TestSphere {
+        /// Where it is and its record, as the pass gives them to the batch.
+        fn parts(&self) -> (SphereAt, SphereKin) {
+            let kin = SphereKin {
+                velocity: self.velocity,
+                mass: self.mass,
+                angular_velocity: self.angular_velocity,
+                material: 0,
+                plain: self.offset == Vec3::zeros(),
+            };
+            (SphereAt { position: self.position, radius: self.radius }, kin)
+        }
+    }
+
+    fn sphere(rng: &mut SplitMix64, position: Vec3, clump: bool) -> TestSphere {
         let radius = 1e-3 * (0.8 + 0.4 * rng.next_f64());
-        SphereKin {
+        TestSphere {
             position,
             radius,
             velocity: vector(rng, 0.05),
             mass: 8e-6 * (0.5 + rng.next_f64()),
             angular_velocity: vector(rng, 20.0),
-            material: 0,
             offset: if clump { vector(rng, 1e-3) } else { Vec3::zeros() },
         }
     }
@@ -459,8 +487,8 @@ mod tests {
     /// The one-pair code the batch replaced: geometry, law, torques and rolling torques.
     fn one_pair(
         c: &PairConstants,
-        ki: &SphereKin,
-        kj: &SphereKin,
+        ki: &TestSphere,
+        kj: &TestSphere,
         st: &mut ContactState,
         dt: f64,
     ) -> Option<PairResult> {
@@ -540,7 +568,9 @@ mod tests {
                             let _ = one_pair(&c, &ki, &kj, &mut st, dt);
                         }
                     }
-                    batch.push(k, &ki, &kj, &(ki.position - kj.position), &st);
+                    let ((ai, ri), (aj, rj)) = (ki.parts(), kj.parts());
+                    let (i, j) = ((&ai, &ri, &ki.offset), (&aj, &rj, &kj.offset));
+                    batch.push(k, i, j, &(ki.position - kj.position), &st);
                     cases.push((ki, kj, st));
                 }
                 assert_eq!(batch.clumped, clumps);

@@ -20,7 +20,7 @@ use super::cross_out::{self, CrossOut};
 use super::isa::v3_twin;
 use super::pair_batch::PairBatch;
 use super::tasks::for_each_task;
-use super::{PairOut, SphereKin};
+use super::{PairOut, SphereAt, SphereKin};
 use crate::contact::{ContactState, PairConstants};
 use crate::math::Vec3;
 use crate::neighbor::NeighborList;
@@ -69,6 +69,11 @@ struct Block<'a> {
 pub(super) struct PairPass<'a> {
     /// Each sphere's state, packed.
     pub kin: &'a [SphereKin],
+    /// Each sphere's centre and radius.
+    pub at: &'a [SphereAt],
+    /// Each sphere's arm (centre less its body's centre of mass, m), for the spheres that are
+    /// not plain.
+    pub arm: &'a [Vec3],
     /// Pair constants, n×n by material.
     pub constants: &'a [Option<PairConstants>],
     /// Number of materials.
@@ -155,28 +160,45 @@ impl PairPass<'_> {
         // touches is close to a coin toss, so a branch on it was mispredicted about as often
         // as taken. Each pair's index is written and the count advanced by the test instead,
         // and the pushes then run over the list of candidates.
-        let mut candidates = [0u32; SCREEN];
-        for run in (0..pairs.len()).step_by(SCREEN) {
-            let end = (run + SCREEN).min(pairs.len());
-            let mut count = 0;
-            for k in run..end {
-                if let Some(ahead) = pairs.get(k + PREFETCH_AHEAD) {
-                    // Its first line (centre, radius): all a pair that is not touching reads.
-                    prefetch(&self.kin[ahead[1] as usize]);
+        // Two runs in flight: while one run is screened, its candidates' records are asked for,
+        // and the run before it is pushed, so that those loads have a run's work to arrive in.
+        let mut candidates = [[0u32; SCREEN]; 2];
+        let mut counts = [0usize; 2];
+        let runs = pairs.len().div_ceil(SCREEN);
+        for r in 0..=runs {
+            if r < runs {
+                let (run, end) = (r * SCREEN, ((r + 1) * SCREEN).min(pairs.len()));
+                let cands = &mut candidates[r % 2];
+                let mut count = 0;
+                for k in run..end {
+                    if let Some(ahead) = pairs.get(k + PREFETCH_AHEAD) {
+                        // Its centre and radius: all a pair that is not touching reads.
+                        prefetch(&self.at[ahead[1] as usize]);
+                    }
+                    let p = &pairs[k];
+                    let (ai, aj) = (&self.at[p[0] as usize], &self.at[p[1] as usize]);
+                    let d = ai.position - aj.position;
+                    let (ri, rj) = (ai.radius, aj.radius);
+                    // Written as the negation of "apart" so that a NaN distance is a candidate.
+                    let apart = d.norm_squared() >= (ri + rj) * (ri + rj);
+                    cands[count] = k as u32;
+                    count += usize::from(formed[k] | !apart);
                 }
-                let p = &pairs[k];
-                let (ki, kj) = (&self.kin[p[0] as usize], &self.kin[p[1] as usize]);
-                let d = ki.position - kj.position;
-                let (ri, rj) = (ki.radius, kj.radius);
-                // Written as the negation of "apart" so that a NaN distance is a candidate.
-                let apart = d.norm_squared() >= (ri + rj) * (ri + rj);
-                candidates[count] = k as u32;
-                count += usize::from(formed[k] | !apart);
+                counts[r % 2] = count;
+                for &k in &cands[..count] {
+                    let j = pairs[k as usize][1] as usize;
+                    prefetch(&self.kin[j]);
+                }
             }
-            for &k in &candidates[..count] {
+            if r == 0 {
+                continue;
+            }
+            let prev = (r - 1) % 2;
+            for &k in &candidates[prev][..counts[prev]] {
                 let k = k as usize;
                 let p = &pairs[k];
-                let (ki, kj) = (&self.kin[p[0] as usize], &self.kin[p[1] as usize]);
+                let (i, j) = (p[0] as usize, p[1] as usize);
+                let (ki, kj) = (&self.kin[i], &self.kin[j]);
                 let ci = ki.material as usize * self.nmat + kj.material as usize;
                 if self.constants[ci].is_none() {
                     continue;
@@ -185,7 +207,11 @@ impl PairPass<'_> {
                     self.apply(batch, batch_constants, block, states, outs, formed, sums);
                 }
                 batch_constants = ci;
-                batch.push(k, ki, kj, &(ki.position - kj.position), &states[k]);
+                let zero = Vec3::zeros();
+                let oi = if ki.plain { &zero } else { &self.arm[i] };
+                let oj = if kj.plain { &zero } else { &self.arm[j] };
+                let (ai, aj) = (&self.at[i], &self.at[j]);
+                batch.push(k, (ai, ki, oi), (aj, kj, oj), &(ai.position - aj.position), &states[k]);
             }
         }
         if !batch.is_empty() {
