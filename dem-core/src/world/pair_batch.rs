@@ -217,25 +217,38 @@ impl PairBatch {
         self.len += 1;
         self.pair[k] = pair as u32;
         let ((ai, ki, oi), (aj, kj, oj)) = (i, j);
-        self.clumped |= !(ki.plain & kj.plain);
+        // The arms are written only in a batch with a clump sphere (the evaluation takes them as
+        // zero in the others): a batch's first such pair zeroes the slots before it.
+        if !(ki.plain & kj.plain) && !self.clumped {
+            self.clumped = true;
+            for c in 0..3 {
+                self.oi[c][..k].fill(0.0);
+                self.oj[c][..k].fill(0.0);
+            }
+        }
         for c in 0..3 {
             self.d[c][k] = d[c];
             self.vi[c][k] = ki.velocity[c];
             self.vj[c][k] = kj.velocity[c];
             self.wi[c][k] = ki.angular_velocity[c];
             self.wj[c][k] = kj.angular_velocity[c];
-            self.oi[c][k] = oi[c];
-            self.oj[c][k] = oj[c];
             self.t[c][k] = state.tangential[c];
+        }
+        if self.clumped {
+            for c in 0..3 {
+                self.oi[c][k] = oi[c];
+                self.oj[c][k] = oj[c];
+            }
         }
         (self.ri[k], self.rj[k], self.mi[k], self.mj[k]) = (ai.radius, aj.radius, ki.mass, kj.mass);
         self.warm[k] = f64::from(state.root_contact_radius);
         self.breakoff[k] = state.breakoff();
     }
 
-    /// The pair geometry of slot `k`, as the one-pair pass computed it.
+    /// The pair geometry of slot `k`, as the one-pair pass computed it. `CLUMPED`: the batch has
+    /// a clump sphere, and its arms are written (otherwise they are zero).
     #[inline(always)]
-    fn geometry(&self, k: usize, limit: f64) -> Geometry {
+    fn geometry<const CLUMPED: bool>(&self, k: usize, limit: f64) -> Geometry {
         let at = |a: &[[f64; BATCH]; 3]| [a[0][k], a[1][k], a[2][k]];
         let d = at(&self.d);
         let (ri, rj) = (self.ri[k], self.rj[k]);
@@ -246,7 +259,7 @@ impl PairBatch {
         let far = dist > 0.0;
         let n = [pick(far, d[0] * inv, 0.0), pick(far, d[1] * inv, 0.0), pick(far, d[2] * inv, 1.0)];
         let (li, lj) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
-        let (oi, oj) = (at(&self.oi), at(&self.oj));
+        let (oi, oj) = if CLUMPED { (at(&self.oi), at(&self.oj)) } else { ([0.0; 3], [0.0; 3]) };
         let ai = each(|c| oi[c] - n[c] * li);
         let aj = each(|c| oj[c] + n[c] * lj);
         let (wi, wj) = (cross(at(&self.wi), ai), cross(at(&self.wj), aj));
@@ -326,7 +339,11 @@ impl PairBatch {
     /// not in contact.
     #[inline(never)]
     fn slow(&mut self, k: usize, c: &PairConstants, state: &mut ContactState, dt: f64) -> bool {
-        let g = self.geometry(k, f64::INFINITY);
+        let g = if self.clumped {
+            self.geometry::<true>(k, f64::INFINITY)
+        } else {
+            self.geometry::<false>(k, f64::INFINITY)
+        };
         let inp = ContactInput {
             overlap: g.overlap,
             normal: v3(g.n),
@@ -406,7 +423,7 @@ fn evaluate_lanes(b: &mut PairBatch, c: &PairConstants, dt: f64, limit: f64) {
 #[inline(always)]
 fn evaluate_all<const ADHESIVE: bool, const CLUMPED: bool>(b: &mut PairBatch, c: &PairConstants, dt: f64, limit: f64) {
     for k in 0..BATCH {
-        let g = b.geometry(k, limit);
+        let g = b.geometry::<CLUMPED>(k, limit);
         let inp = LaneInput {
             overlap: g.overlap,
             normal: g.n,
@@ -590,6 +607,58 @@ mod tests {
                 assert!(common > BATCH / 2, "most pairs take the branch-free law ({common})");
                 assert!(contacts < BATCH, "some pairs are apart ({contacts})");
             }
+        }
+    }
+
+    #[test]
+    fn a_reused_batch_whose_first_clump_pair_comes_late_reads_no_arm_of_its_last_use() {
+        let s = paper_soil();
+        let p = PairParams { restitution: 0.2, static_friction: 0.6, rolling_friction: 0.01, surface_energy: 0.05 };
+        let c = PairConstants::new(&s, &s, &p);
+        let dt = 1e-6;
+        let mut rng = SplitMix64::new(5);
+        // Two touching spheres, the first part of a clump when `clump`.
+        let mut pair = |clump: bool| {
+            let centre = vector(&mut rng, 1e-2);
+            let ki = sphere(&mut rng, centre, clump);
+            let mut kj = sphere(&mut rng, centre, false);
+            kj.position -= vector(&mut rng, 1.0).normalize() * (ki.radius + kj.radius) * 0.999;
+            (ki, kj)
+        };
+        let mut batch = PairBatch::boxed();
+        // A first use with an arm in every slot.
+        for k in 0..BATCH {
+            let (ki, kj) = pair(true);
+            let ((ai, ri), (aj, rj)) = (ki.parts(), kj.parts());
+            batch.push(
+                k,
+                (&ai, &ri, &ki.offset),
+                (&aj, &rj, &kj.offset),
+                &(ki.position - kj.position),
+                &Default::default(),
+            );
+        }
+        batch.evaluate(&c, dt, 0.5);
+        batch.clear();
+        // Then plain pairs, and a clump pair from slot 5 on.
+        let cases: Vec<_> = (0..BATCH).map(|k| pair(k >= 5 && k % 2 == 1)).collect();
+        for (k, (ki, kj)) in cases.iter().enumerate() {
+            let ((ai, ri), (aj, rj)) = (ki.parts(), kj.parts());
+            batch.push(
+                k,
+                (&ai, &ri, &ki.offset),
+                (&aj, &rj, &kj.offset),
+                &(ki.position - kj.position),
+                &Default::default(),
+            );
+            assert_eq!(batch.clumped, k >= 5, "slot {k}");
+        }
+        batch.evaluate(&c, dt, 0.5);
+        for (k, (ki, kj)) in cases.iter().enumerate() {
+            let (mut a, mut b) = (ContactState::default(), ContactState::default());
+            let want = one_pair(&c, ki, kj, &mut a, dt);
+            assert!(want.is_some(), "slot {k} touches");
+            assert!(same(&batch.result(k, &c, &mut b, dt), &want), "slot {k}");
         }
     }
 }
