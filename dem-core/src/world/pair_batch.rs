@@ -489,6 +489,12 @@ mod tests {
         }
     }
 
+    /// Pushes the pair of `ki` and `kj` into slot `k`'s place, as the pass does.
+    fn push(batch: &mut PairBatch, k: usize, ki: &TestSphere, kj: &TestSphere, st: &ContactState) {
+        let ((ai, ri), (aj, rj)) = (ki.parts(), kj.parts());
+        batch.push(k, (&ai, &ri, &ki.offset), (&aj, &rj, &kj.offset), &(ki.position - kj.position), st);
+    }
+
     fn sphere(rng: &mut SplitMix64, position: Vec3, clump: bool) -> TestSphere {
         let radius = 1e-3 * (0.8 + 0.4 * rng.next_f64());
         TestSphere {
@@ -585,9 +591,7 @@ mod tests {
                             let _ = one_pair(&c, &ki, &kj, &mut st, dt);
                         }
                     }
-                    let ((ai, ri), (aj, rj)) = (ki.parts(), kj.parts());
-                    let (i, j) = ((&ai, &ri, &ki.offset), (&aj, &rj, &kj.offset));
-                    batch.push(k, i, j, &(ki.position - kj.position), &st);
+                    push(&mut batch, k, &ki, &kj, &st);
                     cases.push((ki, kj, st));
                 }
                 assert_eq!(batch.clumped, clumps);
@@ -629,28 +633,14 @@ mod tests {
         // A first use with an arm in every slot.
         for k in 0..BATCH {
             let (ki, kj) = pair(true);
-            let ((ai, ri), (aj, rj)) = (ki.parts(), kj.parts());
-            batch.push(
-                k,
-                (&ai, &ri, &ki.offset),
-                (&aj, &rj, &kj.offset),
-                &(ki.position - kj.position),
-                &Default::default(),
-            );
+            push(&mut batch, k, &ki, &kj, &ContactState::default());
         }
         batch.evaluate(&c, dt, 0.5);
         batch.clear();
         // Then plain pairs, and a clump pair from slot 5 on.
         let cases: Vec<_> = (0..BATCH).map(|k| pair(k >= 5 && k % 2 == 1)).collect();
         for (k, (ki, kj)) in cases.iter().enumerate() {
-            let ((ai, ri), (aj, rj)) = (ki.parts(), kj.parts());
-            batch.push(
-                k,
-                (&ai, &ri, &ki.offset),
-                (&aj, &rj, &kj.offset),
-                &(ki.position - kj.position),
-                &Default::default(),
-            );
+            push(&mut batch, k, ki, kj, &ContactState::default());
             assert_eq!(batch.clumped, k >= 5, "slot {k}");
         }
         batch.evaluate(&c, dt, 0.5);
