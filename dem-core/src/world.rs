@@ -1044,7 +1044,7 @@ impl World {
             let (a_c, a_r) = std::mem::take(&mut ats).split_at_mut(hi - lo);
             let (arm_c, arm_r) = std::mem::take(&mut arms).split_at_mut(hi - lo);
             (xs, ks, ats, arms) = (x_r, k_r, a_r, arm_r);
-            spheres.push((lo, x_c, k_c, a_c, arm_c));
+            spheres.push(Placing { lo, position: x_c, kin: k_c, at: a_c, arm: arm_c });
         }
         let pass = OpeningPass {
             h,
@@ -1077,7 +1077,7 @@ impl World {
         for_each_task(
             chunks,
             || (),
-            |_, (c, (((((velocity, momentum), omega), orientation), position), (lo, sphere_position, kin, at, arm)))| {
+            |_, (c, (((((velocity, momentum), omega), orientation), position), spheres))| {
                 let far = pass.chunk(Chunk {
                     base: c * BODY_CHUNK,
                     plain: plain_chunks.get(c).copied().unwrap_or(false),
@@ -1086,7 +1086,7 @@ impl World {
                     omega,
                     orientation,
                     position,
-                    spheres: Placing { lo, position: sphere_position, kin, at, arm },
+                    spheres,
                 });
                 if far {
                     moved.store(true, Ordering::Relaxed);
