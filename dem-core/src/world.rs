@@ -9,6 +9,7 @@
 mod cross_out;
 mod gather;
 mod isa;
+mod kick_rate;
 mod opening_pass;
 mod pair_batch;
 mod pair_pass;
@@ -27,6 +28,7 @@ use crate::particle::{Bodies, Spheres};
 use crate::timestep::{DEFAULT_FRACTION, rayleigh};
 use crate::wall::{FarMarks, Pose, Wall};
 use gather::{BodyChunk, Gather};
+use kick_rate::KickRate;
 use opening_pass::{Chunk, OpeningPass, Placing};
 use pair_pass::{PairPass, SphereSum};
 pub use phase_times::PhaseTimes;
@@ -169,6 +171,8 @@ pub struct World {
     /// centre of mass), made whenever bodies are added, removed or reordered: the passes then
     /// read neither the spheres' offsets nor the bodies' sphere ranges.
     plain_chunks: Vec<bool>,
+    /// Each body's half-kick factors, made again when the bodies or the time step change.
+    kick_rates: kick_rate::KickRates,
     /// Turn plain spheres' orientations ([`World::track_sphere_orientations`]).
     turn_spheres: bool,
     /// Walls.
@@ -232,7 +236,7 @@ pub struct World {
 
 /// Half a kick of one body: velocity and angular momentum by `h` times its force and torque, with
 /// rolling friction (magnitude `roll` along −ω̂) that may stop a spin but never reverse it. False
-/// when the new velocities are not finite. `INLINE_SPIN`: the general spin kick of a clump is
+/// when the new velocities are not finite. `rate`: the body's factors for `h`. `INLINE_SPIN`: the general spin kick of a clump is
 /// compiled into the caller instead of called. The gather's closing kick always inlines it
 /// (measured: the quick repose trial took 3 % less time, the bench's gather no more); the opening
 /// pass inlines it only for chunks with clumps ([`opening_pass`]).
@@ -247,13 +251,13 @@ fn half_kick<const INLINE_SPIN: bool>(
     f: &Vec3,
     t: &Vec3,
     roll: f64,
-    m: f64,
+    rate: KickRate,
     inertia: &Vec3,
 ) -> bool {
-    *v += f * (h / m);
+    *v += f * rate.linear;
     let l_new = *l + t * h;
-    if Bodies::isotropic(inertia) {
-        half_kick_spin_isotropic(h, l_new, l, w, roll, inertia.x);
+    if rate.isotropic() {
+        half_kick_spin_isotropic(h, l_new, l, w, roll, rate.spin);
     } else if INLINE_SPIN {
         half_kick_spin(h, l_new, l, w, q, roll, inertia);
     } else {
@@ -272,7 +276,7 @@ fn half_kick_spin_call(h: f64, l_new: Vec3, l: &mut Vec3, w: &mut Vec3, q: &Quat
 /// cap on L along ω̂ itself. Kept apart from the general case, and inlined, so that a sphere's kick
 /// compiles to straight-line code without the general case's spills.
 #[inline(always)]
-fn half_kick_spin_isotropic(h: f64, l_new: Vec3, l: &mut Vec3, w: &mut Vec3, roll: f64, inertia: f64) {
+fn half_kick_spin_isotropic(h: f64, l_new: Vec3, l: &mut Vec3, w: &mut Vec3, roll: f64, inverse_inertia: f64) {
     // The brake is chosen as a direction and a length, and L is then written once: a brake
     // applied to `l_new` in place, in the branch, had it spilled to the stack in halves and read
     // back whole, which the store buffer cannot forward (measured: a sixth of each kick's pass
@@ -286,7 +290,7 @@ fn half_kick_spin_isotropic(h: f64, l_new: Vec3, l: &mut Vec3, w: &mut Vec3, rol
     }
     let l_new = l_new - w_hat * cut;
     *l = l_new;
-    *w = l_new * (1.0 / inertia);
+    *w = l_new * inverse_inertia;
 }
 
 /// The spin half of [`half_kick`] for a body with distinct principal moments.
@@ -328,6 +332,7 @@ impl Clone for World {
             spheres: self.spheres.clone(),
             body_spheres: self.body_spheres.clone(),
             plain_chunks: self.plain_chunks.clone(),
+            kick_rates: self.kick_rates.clone(),
             turn_spheres: self.turn_spheres,
             walls: self.walls.clone(),
             wall_contacts: self.wall_contacts.clone(),
@@ -373,6 +378,7 @@ impl World {
             spheres: Spheres::default(),
             body_spheres: vec![0],
             plain_chunks: Vec::new(),
+            kick_rates: kick_rate::KickRates::default(),
             turn_spheres: false,
             walls: Vec::new(),
             wall_contacts: Vec::new(),
@@ -590,6 +596,7 @@ impl World {
 
     /// Makes [`World::plain_chunks`] for the bodies as they are now.
     fn mark_plain_chunks(&mut self) {
+        self.kick_rates.invalidate();
         let (bs, offset) = (&self.body_spheres, &self.spheres.offset);
         let n = bs.len() - 1;
         self.plain_chunks = (0..n.div_ceil(BODY_CHUNK))
@@ -941,6 +948,11 @@ impl World {
         .run(&mut self.neighbors, &mut self.pair_out, &mut self.cross_out, &mut self.sphere_sum);
         self.contacts_recorded = self.record_contacts;
         t0 = PhaseTimes::lap(&mut self.times.pairs, t0);
+        // A sort since the opening pass has reordered the bodies: their factors are made again.
+        let rates = match kick {
+            Some(h) => self.kick_rates.get(h, &self.bodies),
+            None => &[],
+        };
         let bd = &mut self.bodies;
         let plain_chunks = &self.plain_chunks;
         let gather = Gather {
@@ -965,6 +977,7 @@ impl World {
             orientation: &bd.orientation,
             mass: &bd.mass,
             inertia: &bd.inertia,
+            rates,
         };
         self.wall_push.resize(bd.force.len().div_ceil(BODY_CHUNK), Vec::new());
         // In chunks of bodies with a plain loop inside: zipping a dozen per-body iterators costs
@@ -1021,6 +1034,7 @@ impl World {
     /// records are filled while it is in registers). True when some sphere has moved more than
     /// half the skin since the last list build.
     fn kick_drift_place(&mut self, h: f64, dt: f64) -> bool {
+        let rates = self.kick_rates.get(h, &self.bodies);
         let alarm = &self.alarm;
         let nl = &self.neighbors;
         let bs = &self.body_spheres;
@@ -1054,6 +1068,7 @@ impl World {
             roll: &b.rolling_torque,
             mass: &b.mass,
             inertia: &b.inertia,
+            rates,
             body_spheres: bs,
             sphere_body: sbody,
             offset,

@@ -15,6 +15,7 @@
 
 use super::cross_out::CrossOut;
 use super::isa::v3_twin;
+use super::kick_rate::KickRate;
 use super::opening_pass::WRITE_AHEAD;
 use super::pair_pass::SphereSum;
 use super::{WallContact, WallPush, half_kick};
@@ -65,6 +66,8 @@ pub(super) struct Gather<'a> {
     pub orientation: &'a [Quat],
     pub mass: &'a [f64],
     pub inertia: &'a [Vec3],
+    /// The bodies' half-kick factors for `kick` (empty without it).
+    pub rates: &'a [KickRate],
 }
 
 /// One chunk of bodies, from body `base`: what the gather writes.
@@ -131,6 +134,7 @@ impl Gather<'_> {
             orientation: bq,
             mass: bmass,
             inertia: binertia,
+            rates,
         } = *self;
         let all_far = FarMarks::all_far_mask(walls.len());
         push.clear();
@@ -265,7 +269,7 @@ impl Gather<'_> {
             *torque = t;
             *roll = r;
             if let Some(h) = kick
-                && !half_kick::<true>(h, vel, mom, omega, q, &f, &t, r, *mass, inertia)
+                && !half_kick::<true>(h, vel, mom, omega, q, &f, &t, r, rates[b], inertia)
             {
                 alarm.store(true, Ordering::Relaxed);
             }

@@ -11,6 +11,7 @@
 //! the operations they share in the same order.
 
 use super::isa::v3_twin;
+use super::kick_rate::KickRate;
 use super::{SphereAt, SphereKin, half_kick, inverse_norm, placed};
 use crate::math::{Quat, Vec3};
 use crate::neighbor::NeighborList;
@@ -35,6 +36,8 @@ pub(super) struct OpeningPass<'a> {
     pub roll: &'a [f64],
     pub mass: &'a [f64],
     pub inertia: &'a [Vec3],
+    /// The bodies' half-kick factors for `h`.
+    pub rates: &'a [KickRate],
     /// First sphere of each body, length bodies + 1.
     pub body_spheres: &'a [u32],
     /// The spheres' bodies, offsets in the body frame (m), radii (m) and materials.
@@ -87,7 +90,7 @@ impl OpeningPass<'_> {
     #[inline(always)]
     fn spheres_or_clumps(&self, c: Chunk) -> bool {
         let n = c.velocity.len();
-        if self.inertia[c.base..c.base + n].iter().all(Bodies::isotropic) {
+        if self.rates[c.base..c.base + n].iter().all(KickRate::isotropic) {
             if c.plain { self.run::<false, true>(c) } else { self.run::<false, false>(c) }
         } else {
             self.with_clumps(c)
@@ -162,8 +165,8 @@ impl OpeningPass<'_> {
         placing: &mut Placing<'_>,
     ) -> bool {
         let (h, dt) = (self.h, self.dt);
-        let (m, inertia) = (self.mass[bi], &self.inertia[bi]);
-        if !half_kick::<INLINE_SPIN>(h, v, l, w, q, &self.force[bi], &self.torque[bi], self.roll[bi], m, inertia) {
+        let (m, inertia, rate) = (self.mass[bi], &self.inertia[bi], self.rates[bi]);
+        if !half_kick::<INLINE_SPIN>(h, v, l, w, q, &self.force[bi], &self.torque[bi], self.roll[bi], rate, inertia) {
             self.alarm.store(true, Ordering::Relaxed);
         }
         *x += *v * dt;
@@ -179,7 +182,7 @@ impl OpeningPass<'_> {
         }
         // An isotropic body's ω = L/I does not depend on its orientation: the kick has
         // already set it.
-        if !PLAIN && !Bodies::isotropic(inertia) {
+        if !PLAIN && !rate.isotropic() {
             *w = Bodies::omega_from_momentum(q, inertia, l);
         }
         let mut moved = false;
