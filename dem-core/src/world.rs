@@ -195,7 +195,7 @@ pub struct World {
     /// Every touching pair's record, with [`World::record_contacts`] (empty otherwise).
     pair_out: Vec<PairOut>,
     /// The straddling pairs' records for their second spheres' gathers.
-    cross_out: Vec<cross_out::CrossOut>,
+    cross_out: cross_out::CrossOuts,
     /// Each sphere's sums of its pair forces this step.
     sphere_sum: Vec<SphereSum>,
     /// Wall-clock time per phase of the steps so far.
@@ -343,8 +343,8 @@ impl Clone for World {
             wall_range: self.wall_range.clone(),
             wall_far: self.wall_far.clone(),
             pair_out: self.pair_out.clone(),
-            // Set by every pair pass before the gather reads it.
-            cross_out: Vec::new(),
+            // Zeroed and set by the next pair pass before the gather reads it.
+            cross_out: cross_out::CrossOuts::default(),
             sphere_sum: self.sphere_sum.clone(),
             times: self.times,
             record_contacts: self.record_contacts,
@@ -389,7 +389,7 @@ impl World {
             wall_range: Vec::new(),
             wall_far: FarMarks::default(),
             pair_out: Vec::new(),
-            cross_out: Vec::new(),
+            cross_out: cross_out::CrossOuts::default(),
             sphere_sum: Vec::new(),
             times: PhaseTimes::default(),
             record_contacts: false,
@@ -962,7 +962,7 @@ impl World {
             spheres: &self.spheres,
             arm: &self.arm,
             sums: &self.sphere_sum,
-            cross_out: &self.cross_out,
+            cross_out: self.cross_out.records(),
             neighbors: &self.neighbors,
             constants: &self.constants,
             nmat,

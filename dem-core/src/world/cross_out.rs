@@ -40,6 +40,12 @@ impl CrossOut {
         self.roll.store(roll.to_bits(), Ordering::Relaxed);
     }
 
+    /// Stores zeros: the pair does not touch.
+    #[inline(always)]
+    pub fn clear(&self) {
+        self.set(&Vec3::zeros(), &Vec3::zeros(), 0.0);
+    }
+
     /// The force, torque and rolling torque stored.
     #[inline(always)]
     pub fn get(&self) -> (Vec3, Vec3, f64) {
@@ -48,10 +54,35 @@ impl CrossOut {
     }
 }
 
-/// Records for `n` straddling pairs in `out`, reusing what it holds (their numbers are stale until
-/// the pair pass sets them).
-pub(super) fn resize(out: &mut Vec<CrossOut>, n: usize) {
-    if out.len() != n {
-        out.resize_with(n, CrossOut::default);
+/// The straddling pairs' records of the current list build. A pair whose contact has not formed
+/// has a zero record: the pair pass writes zeros for a straddling pair that was a candidate and
+/// does not touch, and every record is zeroed when the list is built again (a place then names
+/// another pair). The gather can then add up every record of a sphere without asking whether its
+/// pair touches: it reads neither the pair's index nor its formed byte, a load at an index it
+/// cannot guess, and takes no branch that goes either way about as often. Adding a zero record
+/// leaves the sums' bits as they were (x − 0 = x, also for x = −0; the rolling sums are never −0).
+#[derive(Debug, Default)]
+pub(super) struct CrossOuts {
+    records: Vec<CrossOut>,
+    /// The list build they are for (`None`: none yet).
+    build: Option<u64>,
+}
+
+impl CrossOuts {
+    /// The records for the `n` straddling pairs of list build `build`: all zero if the list was
+    /// built again since the last call (or `fresh`: its formed bytes were made again from outside),
+    /// as the last pass left them otherwise.
+    pub fn for_build(&mut self, n: usize, build: u64, fresh: bool) -> &[CrossOut] {
+        if fresh || self.build != Some(build) || self.records.len() != n {
+            self.records.clear();
+            self.records.resize_with(n, CrossOut::default);
+            self.build = Some(build);
+        }
+        &self.records
+    }
+
+    /// The records as the last pair pass left them.
+    pub fn records(&self) -> &[CrossOut] {
+        &self.records
     }
 }

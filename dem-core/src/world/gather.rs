@@ -41,8 +41,8 @@ pub(super) struct Gather<'a> {
     pub arm: &'a [Vec3],
     /// Each sphere's in-block pair sums.
     pub sums: &'a [SphereSum],
-    /// The straddling pairs' records, in the order of the neighbour list's `cross` (set for the
-    /// pairs whose contact has formed).
+    /// The straddling pairs' records, in the order of the neighbour list's `cross` (zero for the
+    /// pairs whose contact has not formed).
     pub cross_out: &'a [CrossOut],
     pub neighbors: &'a NeighborList,
     /// Pair constants, n×n by material.
@@ -166,10 +166,8 @@ impl Gather<'_> {
                 let plain = plain_chunk || spheres.offset[s] == Vec3::zeros();
                 let offset = if plain { Vec3::zeros() } else { arm[s] };
                 let slots = nl.cross_start[s] as usize..nl.cross_start[s + 1] as usize;
-                for (&k, o) in nl.cross[slots.clone()].iter().zip(&cross_out[slots]) {
-                    if !nl.formed[k as usize] {
-                        continue;
-                    }
+                // A pair that does not touch has a zero record ([`super::cross_out::CrossOuts`]).
+                for o in &cross_out[slots] {
                     let (force, torque, roll) = o.get();
                     fs -= force;
                     ts -= torque;

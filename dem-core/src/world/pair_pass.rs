@@ -16,7 +16,7 @@
 //! same bits. Measured on the peer benchmark (20,000 spheres, 1 and 2 threads), that ran at
 //! 1.18–1.39 times the rate of the pass that evaluated one pair at a time.
 
-use super::cross_out::{self, CrossOut};
+use super::cross_out::{CrossOut, CrossOuts};
 use super::isa::v3_twin;
 use super::pair_batch::PairBatch;
 use super::tasks::for_each_task;
@@ -94,27 +94,22 @@ impl PairPass<'_> {
     /// per sphere), `cross` (one per straddling pair, in the order of [`NeighborList::cross`]) and,
     /// with `record_all`, `out` (one per listed pair). A pair touches this step, and has its
     /// records, when its contact has formed after the pass.
-    pub fn run(
-        &self,
-        nl: &mut NeighborList,
-        out: &mut Vec<PairOut>,
-        cross: &mut Vec<CrossOut>,
-        sums: &mut Vec<SphereSum>,
-    ) {
+    pub fn run(&self, nl: &mut NeighborList, out: &mut Vec<PairOut>, cross: &mut CrossOuts, sums: &mut Vec<SphereSum>) {
         let n = self.kin.len();
         if self.record_all {
             out.resize(nl.pairs.len(), PairOut::default());
         } else {
             out.clear();
         }
-        cross_out::resize(cross, nl.cross.len());
         sums.resize(n, SphereSum::default());
-        let NeighborList { pairs, state, formed, block, block_pairs, cross_slot, .. } = nl;
+        let NeighborList { pairs, state, formed, block, block_pairs, cross_slot, cross: straddling, builds, .. } = nl;
         assert_eq!(cross_slot.len(), pairs.len(), "a neighbour list used before it was built");
-        if formed.len() != state.len() {
+        let fresh = formed.len() != state.len();
+        if fresh {
             // A list whose states were set from outside (the builds and renumberings keep both).
             *formed = state.iter().map(ContactState::formed).collect();
         }
+        let cross = cross.for_build(straddling.len(), *builds, fresh);
         let block = *block;
         // Each block's pairs, states, records and sums: disjoint pieces, one task each.
         let (mut st, mut o, mut fo, mut su) = (&mut state[..], &mut out[..], &mut formed[..], &mut sums[..]);
@@ -130,7 +125,6 @@ impl PairPass<'_> {
             (st, o, fo, su) = (st_r, o_r, fo_r, su_r);
             tasks.push((b * block, &pairs[range.clone()], st_b, o_b, fo_b, &cross_slot[range], su_b));
         }
-        let cross = &cross[..];
         // The blocks in sphere order: each thread's share of them is then the spheres it placed
         // in the opening pass and gathers after, in its own cache, and a thread done early takes
         // what is left of the other's, a block at a time. (Sorted largest first, for balance, a
@@ -245,13 +239,18 @@ impl PairPass<'_> {
             let k = batch.pair(slot);
             let result = batch.result(slot, c, &mut states[k], self.dt);
             formed[k] = result.is_some();
-            let Some(r) = result else { continue };
             let (i, j) = (pairs[k][0] as usize, pairs[k][1] as usize);
+            let inside = j < end;
+            let Some(r) = result else {
+                if !inside {
+                    cross[slots[k] as usize].clear(); // the gather adds every record up
+                }
+                continue;
+            };
             let si = &mut sums[i - base];
             si.force += r.force;
             si.torque -= r.ti;
             si.roll += r.roll_i;
-            let inside = j < end;
             if inside {
                 let sj = &mut sums[j - base];
                 sj.force -= r.force;
