@@ -950,7 +950,7 @@ impl World {
         t0 = PhaseTimes::lap(&mut self.times.pairs, t0);
         // A sort since the opening pass has reordered the bodies: their factors are made again.
         let rates = match kick {
-            Some(h) => self.kick_rates.get(h, &self.bodies),
+            Some(h) => self.kick_rates.get(h, &self.bodies, BODY_CHUNK).0,
             None => &[],
         };
         let bd = &mut self.bodies;
@@ -1034,7 +1034,7 @@ impl World {
     /// records are filled while it is in registers). True when some sphere has moved more than
     /// half the skin since the last list build.
     fn kick_drift_place(&mut self, h: f64, dt: f64) -> bool {
-        let rates = self.kick_rates.get(h, &self.bodies);
+        let (rates, isotropic_chunks) = self.kick_rates.get(h, &self.bodies, BODY_CHUNK);
         let alarm = &self.alarm;
         let nl = &self.neighbors;
         let bs = &self.body_spheres;
@@ -1096,6 +1096,7 @@ impl World {
                 let far = pass.chunk(Chunk {
                     base: c * BODY_CHUNK,
                     plain: plain_chunks.get(c).copied().unwrap_or(false),
+                    isotropic: isotropic_chunks[c],
                     velocity,
                     momentum,
                     omega,

@@ -39,6 +39,10 @@ pub(super) struct KickRates {
     /// The half-kick time, s; NaN when the factors must be made again.
     h: f64,
     rates: Vec<KickRate>,
+    /// Whether each chunk of bodies is all isotropic: the opening pass picks its loop by it,
+    /// and asking its bodies' rates in a loop of their own before its kicks took 8 % of the
+    /// pass's samples (80,000 spheres, one thread), the wait on the first touch of each line.
+    isotropic_chunks: Vec<bool>,
 }
 
 impl KickRates {
@@ -47,15 +51,19 @@ impl KickRates {
         self.h = f64::NAN;
     }
 
-    /// The factors for half-kick time `h`, made again if `h` or the number of bodies changed
-    /// or they were marked stale.
-    pub fn get(&mut self, h: f64, bodies: &Bodies) -> &[KickRate] {
-        if self.h != h || self.rates.len() != bodies.len() {
+    /// The factors for half-kick time `h`, and whether each chunk of `chunk` bodies is all
+    /// isotropic; made again if `h` or the number of bodies changed or they were marked stale.
+    pub fn get(&mut self, h: f64, bodies: &Bodies, chunk: usize) -> (&[KickRate], &[bool]) {
+        if self.h != h
+            || self.rates.len() != bodies.len()
+            || self.isotropic_chunks.len() != bodies.len().div_ceil(chunk)
+        {
             self.rates.clear();
             self.rates.extend(bodies.mass.iter().zip(&bodies.inertia).map(|(&m, i)| KickRate::new(h, m, i)));
+            self.isotropic_chunks = self.rates.chunks(chunk).map(|c| c.iter().all(KickRate::isotropic)).collect();
             self.h = h;
         }
-        &self.rates
+        (&self.rates, &self.isotropic_chunks)
     }
 }
 

@@ -58,6 +58,8 @@ pub(super) struct Chunk<'a> {
     pub base: usize,
     /// Every body of the chunk is one sphere at its centre of mass.
     pub plain: bool,
+    /// Every body of the chunk has equal principal moments.
+    pub isotropic: bool,
     pub velocity: &'a mut [Vec3],
     pub momentum: &'a mut [Vec3],
     pub omega: &'a mut [Vec3],
@@ -89,8 +91,7 @@ impl OpeningPass<'_> {
     /// [`OpeningPass::chunk`], for either build.
     #[inline(always)]
     fn spheres_or_clumps(&self, c: Chunk) -> bool {
-        let n = c.velocity.len();
-        if self.rates[c.base..c.base + n].iter().all(KickRate::isotropic) {
+        if c.isotropic {
             if c.plain { self.run::<false, true>(c) } else { self.run::<false, false>(c) }
         } else {
             self.with_clumps(c)
