@@ -236,10 +236,11 @@ pub struct World {
 
 /// Half a kick of one body: velocity and angular momentum by `h` times its force and torque, with
 /// rolling friction (magnitude `roll` along −ω̂) that may stop a spin but never reverse it. False
-/// when the new velocities are not finite. `rate`: the body's factors for `h`. `INLINE_SPIN`: the general spin kick of a clump is
-/// compiled into the caller instead of called. The gather's closing kick always inlines it
-/// (measured: the quick repose trial took 3 % less time, the bench's gather no more); the opening
-/// pass inlines it only for chunks with clumps ([`opening_pass`]).
+/// when the new velocities are not finite. `rate`: the body's factors for `h`. `INLINE_SPIN`: the
+/// general spin kick of a clump is compiled into the caller instead of called. The gather's
+/// closing kick always inlines it (measured: the quick repose trial took 3 % less time, the
+/// bench's gather no more); the opening pass inlines it only for chunks with clumps
+/// ([`opening_pass`]).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn half_kick<const INLINE_SPIN: bool>(
@@ -948,7 +949,8 @@ impl World {
         .run(&mut self.neighbors, &mut self.pair_out, &mut self.cross_out, &mut self.sphere_sum);
         self.contacts_recorded = self.record_contacts;
         t0 = PhaseTimes::lap(&mut self.times.pairs, t0);
-        // A sort since the opening pass has reordered the bodies: their factors are made again.
+        // Asked again, not passed on from the opening pass: a sort since then reordered the bodies
+        // and made their factors stale.
         let rates = match kick {
             Some(h) => self.kick_rates.get(h, &self.bodies, BODY_CHUNK).0,
             None => &[],
