@@ -93,7 +93,8 @@ impl PairPass<'_> {
     /// Evaluates every listed pair, updating its contact state and formed flag, into `sums` (one
     /// per sphere), `cross` (one per straddling pair, in the order of [`NeighborList::cross`]) and,
     /// with `record_all`, `out` (one per listed pair). A pair touches this step, and has its
-    /// records, when its contact has formed after the pass.
+    /// records, when its contact has formed after the pass; a straddling pair that does not
+    /// touch has a zero record ([`CrossOuts`]).
     pub fn run(&self, nl: &mut NeighborList, out: &mut Vec<PairOut>, cross: &mut CrossOuts, sums: &mut Vec<SphereSum>) {
         let n = self.kin.len();
         if self.record_all {
